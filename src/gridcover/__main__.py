@@ -1,0 +1,5 @@
+"""``python -m gridcover`` runs the CLI."""
+
+from gridcover.cli import main
+
+main()

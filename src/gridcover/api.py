@@ -1,0 +1,51 @@
+"""The top-level entry point :func:`cover`."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from numpy.typing import ArrayLike
+
+from gridcover.grid import Cell, Grid, as_grid
+from gridcover.result import CoverageResult
+from gridcover.sim import simulate
+
+__all__ = ["cover"]
+
+
+def cover(
+    grid: Grid | ArrayLike,
+    start: Cell | None = None,
+    planner: str = "tracc",
+    *,
+    budget: int | None = None,
+    **params: Any,
+) -> CoverageResult:
+    """Cover ``grid`` from ``start`` with ``planner`` and return the result.
+
+    Parameters
+    ----------
+    grid
+        A :class:`~gridcover.grid.Grid`, or a 2-D array read as occupancy (0/False free,
+        nonzero obstacle).
+    start
+        ``(row, col)``; default :meth:`Grid.default_start` (C1 if free, else the free cell
+        nearest the top-left in the largest free component).
+    planner
+        A registry name (``gridcover.planner_names()``).
+    budget
+        Largest number of moves; a run that reaches it stops with status
+        ``"budget_exhausted"``. ``None`` means no limit.
+    **params
+        The planner's declared parameters (``gridcover planners`` lists them).
+
+    Examples
+    --------
+    >>> import numpy as np, gridcover
+    >>> r = gridcover.cover(np.zeros((11, 11), bool))
+    >>> r.metrics["moves"], r.status, r.ids()[-1]
+    (70, 'complete', 'C111')
+    """
+    g = as_grid(grid)
+    s = g.default_start() if start is None else g.check_start(start)
+    return simulate(g, s, planner, params, budget)  # type: ignore[no-any-return]

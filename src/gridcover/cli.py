@@ -1,0 +1,193 @@
+"""The ``gridcover`` command: thin commands over library calls.
+
+Every error gridcover raises on purpose is printed as one line,
+``gridcover: error: <message>``, with exit status 2; never a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+
+from gridcover.errors import GridcoverError, InvalidParameterError
+from gridcover.grid import Grid, parse_cell
+
+__all__ = ["main"]
+
+DEFAULT_SCENARIO = "paper-fig4"
+ID_LIST_MAX_CELLS = 400
+
+
+def _load(map_path: str | None, scenario: str | None) -> tuple[Grid, str]:
+    from gridcover.io.text import read_text
+    from gridcover.scenarios import get_scenario
+
+    if map_path and scenario:
+        raise click.UsageError("give a MAP or --scenario, not both")
+    if map_path:
+        p = Path(map_path)
+        if not p.exists():
+            raise GridcoverError(f"{map_path}: no such file")
+        if p.is_dir():
+            raise GridcoverError(f"{map_path}: is a folder, not a map file")
+        return read_text(p), str(p)
+    name = scenario or DEFAULT_SCENARIO
+    return get_scenario(name).grid(), f"scenario {name}"
+
+
+def _params(items: tuple[str, ...]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for item in items:
+        if "=" not in item:
+            raise InvalidParameterError(f"--param {item!r}: expected NAME=VALUE")
+        k, v = item.split("=", 1)
+        out[k.strip()] = v.strip()
+    return out
+
+
+def _fmt_cells(cells: Any, w: int, style: str) -> str:
+    if style == "paper":
+        return " ".join(f"C{int(r) * w + int(c) + 1}" for r, c in cells)
+    return " ".join(f"({int(r)},{int(c)})" for r, c in cells)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="gridcover")
+def cli() -> None:
+    """gridcover: complete-coverage path planning on grids whose obstacles are found on the way.
+
+    Start with `gridcover run`: TRACC on the paper's 11x11 Fig. 4 region.
+    """
+
+
+@cli.command()
+@click.argument("map_path", metavar="[MAP]", required=False)
+@click.option("--scenario", "-s", metavar="NAME", help="A built-in field (see `gridcover scenarios`).")
+@click.option("--planner", "-p", default="tracc", show_default=True, help="Planner (see `gridcover planners`).")
+@click.option("--start", metavar="R,C|Cn", help="Start cell, as ROW,COL (0-based) or a paper id like C1.")
+@click.option("--param", "params", multiple=True, metavar="NAME=VALUE", help="A planner parameter; repeatable.")
+@click.option("--budget", type=click.IntRange(min=0), help="Stop after this many moves.")
+@click.option("--json", "json_out", metavar="FILE|-", help="Write the result as JSON (gridcover.result/1); - for stdout.")
+@click.option("--plot", "plot_out", metavar="FILE.png", help="Draw the result like the paper's figures.")
+@click.option("--ids", type=click.Choice(["paper", "rc"]), default="paper", show_default=True,
+              help="Print cells as paper ids Cn or as (row,col).")
+@click.option("--quiet", "-q", is_flag=True, help="Print only the summary line.")
+def run(map_path: str | None, scenario: str | None, planner: str, start: str | None,
+        params: tuple[str, ...], budget: int | None, json_out: str | None, plot_out: str | None,
+        ids: str, quiet: bool) -> None:
+    """Cover MAP (a text map; see docs/formats.md) or a --scenario with a planner.
+
+    With neither, runs the paper's Fig. 4 scenario. Prints the traversal (as Cn ids when the
+    grid has at most 400 cells), the obstacles found, the cells not scanned, and the metrics;
+    then checks the run with the independent verifier.
+    """
+    from gridcover.api import cover
+    from gridcover.planners import get_planner
+    from gridcover.verify import verify
+
+    grid, source = _load(map_path, scenario)
+    spec = get_planner(planner)
+    given = _params(params)
+    spec.resolve_params(given)  # fail on a bad parameter before the run
+    if start is not None:
+        s = grid.check_start(parse_cell(start, grid.shape))
+        how = "given"
+    else:
+        s = grid.default_start()
+        how = "the map's start" if grid.start is not None else (
+            "C1" if s == (0, 0) else "nearest the top-left corner in the largest free component")
+    result = cover(grid, start=s, planner=planner, budget=budget, **given)
+    verdict = verify(grid, result)
+    to_stdout = json_out == "-"
+    echo = (lambda *a, **k: click.echo(*a, err=True, **k)) if to_stdout else click.echo
+    h, w = grid.shape
+    m = result.metrics
+    style = ids
+    if not quiet:
+        echo(f"map: {source} ({h}x{w}, {grid.free_count} free, {grid.obstacle_count} obstacles"
+             + (f", {grid.outside_count} outside" if grid.outside_count else "") + ")")
+        echo(f"planner: {spec.name}" + (f" {result.params}" if result.params else ""))
+        echo(f"start: {_fmt_cells([s], w, style)} = ({s[0]},{s[1]}) [{how}]")
+        if h * w <= ID_LIST_MAX_CELLS:
+            echo(f"traversal ({len(result.path)} cells): {_fmt_cells(result.path, w, style)}")
+        else:
+            echo(f"traversal: {len(result.path)} cells (list them with --json)")
+        echo(f"obstacles found ({len(result.obstacles_found)}): "
+             + (_fmt_cells(result.obstacles_found[:200], w, style) or "none")
+             + (" ..." if len(result.obstacles_found) > 200 else ""))
+        blocked = {(int(r), int(c)) for r, c in result.blocked}
+        uns = [(int(r), int(c)) for r, c in result.unsensed]
+        if uns:
+            named = [f"{_fmt_cells([u], w, style)}{' (blocked)' if u in blocked else ''}" for u in uns[:200]]
+            echo(f"not scanned ({len(uns)}): " + " ".join(named) + (" ..." if len(uns) > 200 else ""))
+        else:
+            echo("not scanned: none")
+    echo(
+        f"status: {result.status}; moves {m['moves']}, turns {m['turns']}, visited {m['visited']}, "
+        f"revisits {m['revisits']}, sensed {m['sensed']}, coverage {m['coverage']:.2%}, "
+        f"flow redundancy {m['flow_redundancy']:.2%}, {m['seconds'] * 1000:.1f} ms"
+    )
+    echo(f"verifier: {verdict}")
+    if json_out:
+        if to_stdout:
+            result.write_json(sys.stdout)
+        else:
+            result.write_json(json_out)
+            echo(f"wrote {json_out}")
+    if plot_out:
+        from gridcover.viz.figure import plot_result
+
+        plot_result(result, plot_out)
+        echo(f"wrote {plot_out}")
+    if not verdict.ok:
+        sys.exit(1)
+
+
+@cli.command()
+def scenarios() -> None:
+    """List the built-in scenarios."""
+    from gridcover.scenarios import SCENARIOS
+
+    for s in SCENARIOS.values():
+        click.echo(f"{s.name:12s} {s.height}x{s.width}  {s.title}")
+
+
+@cli.command()
+@click.option("--verbose", "-v", is_flag=True, help="Also show citations and parameters.")
+def planners(verbose: bool) -> None:
+    """List the registered planners."""
+    from gridcover.planners import PLANNERS
+
+    for p in PLANNERS.values():
+        mode = "online" if p.online else "offline"
+        click.echo(f"{p.name:16s} {mode}, goal={p.goal}, sensor={p.sensor}  {p.summary}")
+        if verbose:
+            click.echo(f"{'':16s} cite: {p.citation}")
+            for ps in p.params:
+                rng = f" choices {list(ps.choices)}" if ps.choices else ""
+                click.echo(f"{'':16s} --param {ps.name}={ps.default}{rng}: {ps.help}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: run the CLI, turning gridcover errors into one line and exit status 2."""
+    try:
+        cli.main(args=argv, prog_name="gridcover", standalone_mode=False)
+    except click.exceptions.Abort:
+        click.echo("gridcover: aborted", err=True)
+        sys.exit(130)
+    except click.ClickException as e:
+        click.echo(f"gridcover: error: {e.format_message()}", err=True)
+        sys.exit(e.exit_code)
+    except GridcoverError as e:
+        click.echo(f"gridcover: error: {e}", err=True)
+        sys.exit(2)
+    except KeyboardInterrupt:
+        click.echo("gridcover: interrupted", err=True)
+        sys.exit(130)
+
+
+if __name__ == "__main__":
+    main()

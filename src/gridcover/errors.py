@@ -1,0 +1,50 @@
+"""The one exception hierarchy of gridcover.
+
+Bad *input* raises one of these; an algorithmic *outcome* (for example a budget that ran
+out) is reported as a :class:`~gridcover.result.CoverageResult` status, never raised.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "GridcoverError",
+    "InvalidStartError",
+    "MapFormatError",
+    "UnknownPlannerError",
+    "UnknownScenarioError",
+    "InvalidParameterError",
+]
+
+
+class GridcoverError(Exception):
+    """Base class of every error gridcover raises on purpose.
+
+    The message is one line that names the problem (and the file, when there is one); the
+    CLI prints it as ``gridcover: error: <message>`` and exits with status 2.
+    """
+
+
+class MapFormatError(GridcoverError, ValueError):
+    """A map file or array that cannot be read as a grid."""
+
+
+class InvalidStartError(GridcoverError, ValueError):
+    """A start cell outside the grid, on an obstacle, or outside the area."""
+
+
+class UnknownPlannerError(GridcoverError, KeyError):
+    """A planner name that is not in the registry."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class UnknownScenarioError(GridcoverError, KeyError):
+    """A scenario name that is not built in."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+
+class InvalidParameterError(GridcoverError, ValueError):
+    """A planner parameter with an unknown name or a value out of its declared range."""

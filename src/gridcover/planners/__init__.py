@@ -1,0 +1,117 @@
+"""The planner registry: every planner by name, declared as data, imported lazily.
+
+Each planner is one module with a ``run(truth, h, w, start, params, budget) -> RawTrace``
+function and a docstring that gives its citation, its capabilities and its *Deviations and
+choices*. Its :class:`PlannerSpec` here declares what the CLI, the docs and the benchmarks
+need to know without importing it: online or offline, the coverage goal, the sensor, and
+the parameters with their ranges.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from gridcover.errors import InvalidParameterError, UnknownPlannerError
+
+__all__ = ["PLANNERS", "ParamSpec", "PlannerSpec", "get_planner", "planner_names"]
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One declared planner parameter."""
+
+    name: str
+    default: Any
+    help: str
+    choices: tuple[Any, ...] | None = None
+    low: float | None = None
+    high: float | None = None
+    type: type = str
+
+    def coerce(self, value: Any) -> Any:
+        """``value`` (possibly a string from the CLI) as this parameter's type, checked."""
+        try:
+            v = self.type(value)
+        except (TypeError, ValueError):
+            raise InvalidParameterError(
+                f"parameter {self.name}={value!r}: expected {self.type.__name__}"
+            ) from None
+        if self.choices is not None and v not in self.choices:
+            opts = ", ".join(map(str, self.choices))
+            raise InvalidParameterError(f"parameter {self.name}={value!r}: choose one of {opts}")
+        if (self.low is not None and v < self.low) or (self.high is not None and v > self.high):
+            raise InvalidParameterError(
+                f"parameter {self.name}={value!r}: must lie in [{self.low}, {self.high}]"
+            )
+        return v
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    """A planner's declaration: what it is, what it needs, how to call it."""
+
+    name: str
+    summary: str
+    citation: str
+    module: str
+    online: bool = True
+    goal: Literal["sense", "visit"] = "sense"
+    sensor: str = "cross"
+    complete: bool = True
+    params: tuple[ParamSpec, ...] = field(default_factory=tuple)
+
+    def load(self) -> Callable[..., Any]:
+        """Import the planner's module and return its ``run`` function."""
+        mod = importlib.import_module(self.module)
+        fn: Callable[..., Any] = mod.run
+        return fn
+
+    def resolve_params(self, given: dict[str, Any]) -> dict[str, Any]:
+        """Defaults overlaid with ``given``, each checked against its declaration."""
+        known = {p.name: p for p in self.params}
+        for name in given:
+            if name not in known:
+                valid = ", ".join(known) or "none"
+                raise InvalidParameterError(
+                    f"planner {self.name} has no parameter {name!r} (its parameters: {valid})"
+                )
+        return {p.name: p.coerce(given.get(p.name, p.default)) for p in self.params}
+
+
+PLANNERS: dict[str, PlannerSpec] = {
+    "tracc": PlannerSpec(
+        name="tracc",
+        summary="TRACC as the paper: serpentine flow path on every other row, shortest-path "
+        "detours, final sweep of unchecked cells",
+        citation="Thiayagarajan & Balaji (2012), Traversal Algorithm for Complete Coverage, "
+        "J. Computer Science 8(12):2032-2041, doi:10.3844/jcssp.2012.2032.2041",
+        module="gridcover.planners.tracc",
+        params=(
+            ParamSpec(
+                "sweep",
+                "nearest",
+                "order of the final sweep of unchecked cells: nearest first, or the paper's "
+                "list (id) order",
+                choices=("nearest", "list"),
+            ),
+        ),
+    ),
+}
+
+
+def planner_names() -> list[str]:
+    """The registered planner names, in registry order."""
+    return list(PLANNERS)
+
+
+def get_planner(name: str) -> PlannerSpec:
+    """The :class:`PlannerSpec` called ``name``; an error lists the valid names."""
+    try:
+        return PLANNERS[name]
+    except KeyError:
+        raise UnknownPlannerError(
+            f"unknown planner {name!r} (known: {', '.join(PLANNERS)})"
+        ) from None

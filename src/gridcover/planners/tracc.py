@@ -1,0 +1,262 @@
+"""TRACC — TRaversal Algorithm for Complete Coverage, as the paper gives it.
+
+Thiayagarajan, K. and Balaji, C. G. (2012). *Traversal Algorithm for Complete Coverage.*
+Journal of Computer Science 8(12): 2032-2041. doi:10.3844/jcssp.2012.2032.2041
+
+Capabilities: online (senses as it goes, never reads the map), sensor = the cardinal cross,
+goal = *sense* every sensable cell, complete on every map.
+
+The algorithm (Table 2 and §3 of the paper):
+
+1. **Flow path.** Serpentine lanes on every other row; at each lane's end a connector runs
+   down the column to the next lane. On the 11x11 region: C1→C11, C22, C33→C23, C34,
+   C45→C55, …, C121→C111 (71 cells, 70 moves). The rows between lanes are sensed from the
+   lanes above and below.
+2. **Core loop** (``scanCell`` / ``findNeighbour``). On entering a cell the agent senses its
+   four cardinal neighbours; a sensed obstacle goes on the list of unsafe cells, and every
+   sensed cell leaves the list of unchecked cells. The agent then moves to the next cell of
+   the flow path, which it has already scanned from where it stands.
+3. **Detours** (``shortestPath``). When the next flow cell is unsafe, the agent plans the
+   shortest path to the next flow cell after it, avoiding the unsafe cells, and walks it,
+   sensing from every cell; it replans as soon as a newly sensed obstacle lies on the rest
+   of its path.
+4. **Unchecked cells.** After the last flow cell the agent travels to each unchecked cell by
+   the shortest safe path and senses it, until none that can be reached is left. A cell that
+   is still unchecked then is reported: *blocked* when all its neighbours are unsafe (the
+   paper's C41), *unreachable* otherwise.
+
+Deviations and choices
+----------------------
+The paper leaves these open; each choice is also listed in ``docs/planners.md``.
+
+* **Tie-break.** Among equally short paths the agent takes the one whose cells have the
+  lexicographically smallest paper ids: at each step the neighbour up, then left, right,
+  down. (Fig. 5 needs ties to prefer the upward route.)
+* **Planning through unknown cells.** ``shortestPath`` avoids the unsafe list only, so
+  unknown cells are assumed passable; this is safe because every step is to a neighbour,
+  which was sensed on arriving at the current cell.
+* **Replanning.** The paper replans when the next cell of the path is an obstacle; this
+  implementation replans as soon as any newly sensed obstacle lies on the rest of the path,
+  so each walked segment is a shortest path for what is known when it is planned.
+* **Unreachable flow cells** are skipped (the final sweep deals with what they leave).
+  A failed search proves its whole region unreachable; later targets in it are skipped with
+  no new search.
+* **Sweep order** (``sweep``): ``"nearest"`` (default) goes next to the nearest unchecked
+  cell, ties to the smallest id; ``"list"`` takes the unchecked cells in the paper's list
+  (id) order. Both repeat until no reachable unchecked cell is left (a fixpoint), so a
+  pocket that can only be entered through another unchecked cell is still sensed. A trip
+  ends as soon as its target is sensed, i.e. on the neighbouring cell.
+* **Other sizes and starts.** The field is mirrored (vertically and/or horizontally) so the
+  start lies in the top-left quadrant; lanes run on the rows of the start row's parity, so
+  the start's own row is a lane; the flow path begins at the first cell of the first lane,
+  reached from the start by a diverted path when the start is elsewhere. With the paper's
+  start C1 nothing is mirrored.
+* **Walking the flow path.** Like the paper, the agent walks to every flow cell even when
+  its whole footprint is already sensed.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from gridcover import knowledge as K
+from gridcover.planners._search import (
+    mark_unreachable,
+    nearest_unknown,
+    new_scratch,
+    shortest_path,
+)
+from gridcover.sensors import sense_cross
+from gridcover.sim import (
+    RUN_BUDGET,
+    RUN_ILLEGAL,
+    RUN_OK,
+    STEP_DETOUR,
+    STEP_FLOW,
+    STEP_START,
+    STEP_SWEEP,
+    RawTrace,
+    enter,
+    new_trace,
+)
+
+__all__ = ["flow_layout", "flow_path", "run"]
+
+_FREE = K.FREE
+_UNKNOWN = K.UNKNOWN
+
+
+def flow_layout(h: int, w: int, start: tuple[int, int]) -> tuple[int, int, bool, bool, int]:
+    """``(first_lane_row, n_lanes, flip_rows, flip_cols, n_flow_cells)`` of the flow path.
+
+    Rows and columns are those of the mirrored field (see the module's *Deviations*).
+    """
+    r, c = start
+    flipv = r > (h - 1) / 2
+    fliph = c > (w - 1) / 2
+    rr = h - 1 - r if flipv else r
+    r0 = rr % 2
+    nlanes = (h - 1 - r0) // 2 + 1
+    return r0, nlanes, flipv, fliph, nlanes * (w + 1) - 1
+
+
+@njit(cache=True, inline="always")
+def _flow_cell(k: int, h: int, w: int, r0: int, flipv: bool, fliph: bool) -> int:
+    lane = k // (w + 1)
+    pos = k - lane * (w + 1)
+    r = r0 + 2 * lane
+    if pos < w:
+        c = pos if lane % 2 == 0 else w - 1 - pos
+    else:
+        r += 1
+        c = w - 1 if lane % 2 == 0 else 0
+    if flipv:
+        r = h - 1 - r
+    if fliph:
+        c = w - 1 - c
+    return r * w + c
+
+
+def flow_path(h: int, w: int, start: tuple[int, int] = (0, 0)) -> NDArray[np.int64]:
+    """The flow path for an ``h`` x ``w`` field and ``start``, as an ``(n, 2)`` array.
+
+    >>> fp = flow_path(11, 11)
+    >>> len(fp), [int(r * 11 + c + 1) for r, c in fp[9:14]]
+    (71, [10, 11, 22, 33, 32])
+    """
+    r0, _, flipv, fliph, n = flow_layout(h, w, start)
+    flat = np.array([_flow_cell(k, h, w, r0, flipv, fliph) for k in range(n)], dtype=np.int64)
+    return np.stack([flat // w, flat % w], axis=1)
+
+
+@njit(cache=True)
+def _plan_blocked(know: NDArray[np.uint8], plan: NDArray[np.int32], frm: int, to: int) -> bool:
+    for q in range(frm, to):
+        k = know[plan[q]]
+        if k != _FREE and k != _UNKNOWN:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _tracc_kernel(
+    truth: NDArray[np.uint8],
+    h: int,
+    w: int,
+    start: int,
+    r0: int,
+    flipv: bool,
+    fliph: bool,
+    nflow: int,
+    sweep_list: bool,
+    budget: int,
+) -> tuple[NDArray[np.int32], NDArray[np.uint8], int, int, NDArray[np.int64]]:
+    n_cells = h * w
+    know = np.zeros(n_cells, np.uint8)
+    mark, dist, queue, ctr = new_scratch(n_cells)
+    path, kinds = new_trace(n_cells // 2 + 16)
+    path[0] = start
+    kinds[0] = STEP_START
+    n = 1
+    sense_cross(truth, know, h, w, start)
+    status = RUN_OK
+    cur = start
+    prev_flow = -1  # index of the flow cell the agent stands on, or -1
+    k = 0
+    # ---- phase 1: the flow path, with detours
+    while k < nflow and status == RUN_OK:
+        t = _flow_cell(k, h, w, r0, flipv, fliph)
+        if t == cur:
+            prev_flow = k
+            k += 1
+            continue
+        kt = know[t]
+        if kt != _FREE and kt != _UNKNOWN:  # unsafe, outside or proved unreachable
+            k += 1
+            continue
+        d = t - cur
+        adjacent = d == w or d == -w or (d == 1 and t % w != 0) or (d == -1 and cur % w != 0)
+        if adjacent and kt == _FREE:
+            if budget >= 0 and n - 1 >= budget:
+                status = RUN_BUDGET
+                break
+            kind = STEP_FLOW if prev_flow == k - 1 else STEP_DETOUR
+            path, kinds, n = enter(know, w, path, kinds, n, t, kind)
+            if n < 0:
+                status = RUN_ILLEGAL
+                break
+            cur = t
+            sense_cross(truth, know, h, w, cur)
+            prev_flow = k
+            k += 1
+            continue
+        plan, m = shortest_path(know, h, w, cur, t, mark, dist, queue, ctr)
+        if m < 0:
+            mark_unreachable(know, queue, -m)
+            k += 1
+            continue
+        prev_flow = -1
+        for q in range(m):
+            if budget >= 0 and n - 1 >= budget:
+                status = RUN_BUDGET
+                break
+            path, kinds, n = enter(know, w, path, kinds, n, plan[q], STEP_DETOUR)
+            if n < 0:
+                status = RUN_ILLEGAL
+                break
+            cur = plan[q]
+            if sense_cross(truth, know, h, w, cur) > 0 and _plan_blocked(know, plan, q + 1, m):
+                break  # replan (or skip t, if t itself turned out unsafe)
+        if cur == t:
+            prev_flow = k
+            k += 1
+    # ---- phase 2: the unchecked cells, to a fixpoint
+    if status == RUN_OK:
+        u = 0
+        while True:
+            if sweep_list:
+                while u < n_cells and know[u] != _UNKNOWN:
+                    u += 1
+                if u == n_cells:
+                    break
+                goal = u
+            else:
+                goal = nearest_unknown(know, h, w, cur, mark, dist, queue, ctr)
+                if goal < 0:
+                    break
+            plan, m = shortest_path(know, h, w, cur, goal, mark, dist, queue, ctr)
+            if m < 0:
+                mark_unreachable(know, queue, -m)
+                continue
+            for q in range(m):
+                if budget >= 0 and n - 1 >= budget:
+                    status = RUN_BUDGET
+                    break
+                path, kinds, n = enter(know, w, path, kinds, n, plan[q], STEP_SWEEP)
+                if n < 0:
+                    status = RUN_ILLEGAL
+                    break
+                cur = plan[q]
+                new_unsafe = sense_cross(truth, know, h, w, cur)
+                if know[goal] != _UNKNOWN:
+                    break
+                if new_unsafe > 0 and _plan_blocked(know, plan, q + 1, m):
+                    break
+            if status != RUN_OK:
+                break
+    return path[:n].copy(), kinds[:n].copy(), status, int(ctr[1]), ctr
+
+
+def run(
+    truth: NDArray[np.uint8], h: int, w: int, start: int, params: dict[str, Any], budget: int
+) -> RawTrace:
+    """Run TRACC; ``truth`` is only handed to the simulator's sensor."""
+    r0, _, flipv, fliph, nflow = flow_layout(h, w, divmod(start, w))
+    path, kinds, status, searches, _ = _tracc_kernel(
+        truth, h, w, start, r0, flipv, fliph, nflow, params["sweep"] == "list", budget
+    )
+    return RawTrace(path, kinds, status, {"searches": searches})

@@ -1,0 +1,165 @@
+"""The result of a run: the trace, what was found, the metrics, and its JSON form.
+
+JSON contract ``gridcover.result/1`` (documented in ``docs/formats.md``)::
+
+    {"schema": "gridcover.result/1", "planner": str, "params": {...}, "start": [r, c],
+     "grid": {"height": H, "width": W},
+     "path": [[r, c], ...], "step_kinds": [k, ...],
+     "obstacles_found": [[r, c], ...], "unsensed": [[r, c], ...], "blocked": [[r, c], ...],
+     "status": "complete" | "incomplete" | "budget_exhausted" | "illegal_move",
+     "metrics": {...}}
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gridcover.grid import OBSTACLE, OUTSIDE, Cell, Grid
+from gridcover.metrics import compute_metrics, footprint_mask
+from gridcover.sim import RUN_BUDGET, RUN_ILLEGAL, RawTrace
+
+__all__ = ["SCHEMA", "STATUSES", "CoverageResult", "build_result"]
+
+SCHEMA = "gridcover.result/1"
+STATUSES = ("complete", "incomplete", "budget_exhausted", "illegal_move")
+
+
+@dataclass(frozen=True, eq=False)
+class CoverageResult:
+    """What a coverage run produced.
+
+    Attributes
+    ----------
+    planner, params
+        The planner's registry name and the parameter values it ran with.
+    grid
+        The ground truth it ran on.
+    start
+        The start cell ``(row, col)``.
+    path
+        ``(n, 2)`` ``int32`` array of every cell occupied, in order, start first.
+    step_kinds
+        ``(n,)`` ``uint8``: how each path cell was reached — see ``gridcover.sim.STEP_*``
+        (0 start, 1 flow path, 2 diverted path, 3 final sweep).
+    obstacles_found
+        ``(k, 2)`` obstacle cells the agent sensed.
+    unsensed
+        ``(m, 2)`` cells inside the area that were never sensed.
+    blocked
+        The unsensed cells all of whose neighbours are obstacles, outside or off the grid:
+        the paper's *blocked* cells (e.g. C41 in Fig. 4).
+    status
+        ``complete`` (every sensable cell sensed), ``incomplete``, ``budget_exhausted`` or
+        ``illegal_move`` (the planner tried a move the simulator refused; the trace stops
+        there).
+    metrics
+        See :mod:`gridcover.metrics`.
+    """
+
+    planner: str
+    params: dict[str, Any]
+    grid: Grid
+    start: Cell
+    path: NDArray[np.int32]
+    step_kinds: NDArray[np.uint8]
+    obstacles_found: NDArray[np.int64]
+    unsensed: NDArray[np.int64]
+    blocked: NDArray[np.int64]
+    status: str
+    metrics: dict[str, Any]
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def end(self) -> Cell:
+        """The last cell of the path."""
+        return int(self.path[-1, 0]), int(self.path[-1, 1])
+
+    def ids(self, cells: NDArray[Any] | None = None) -> list[str]:
+        """Paper ids ``Cn`` of ``cells`` (default: the path)."""
+        a = self.path if cells is None else cells
+        w = self.grid.width
+        return [f"C{int(r) * w + int(c) + 1}" for r, c in a]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON-ready dict of the ``gridcover.result/1`` contract."""
+        return {
+            "schema": SCHEMA,
+            "planner": self.planner,
+            "params": dict(self.params),
+            "start": [int(self.start[0]), int(self.start[1])],
+            "grid": {"height": self.grid.height, "width": self.grid.width},
+            "path": self.path.tolist(),
+            "step_kinds": self.step_kinds.tolist(),
+            "obstacles_found": self.obstacles_found.tolist(),
+            "unsensed": self.unsensed.tolist(),
+            "blocked": self.blocked.tolist(),
+            "status": self.status,
+            "metrics": dict(self.metrics),
+        }
+
+    def write_json(self, dest: str | Path | IO[str]) -> None:
+        """Write the JSON contract to a path or an open text stream."""
+        if isinstance(dest, (str, Path)):
+            with open(dest, "w", encoding="utf-8") as f:
+                json.dump(self.to_dict(), f)
+                f.write("\n")
+        else:
+            json.dump(self.to_dict(), dest)
+            dest.write("\n")
+
+
+def _cells(mask: NDArray[np.bool_]) -> NDArray[np.int64]:
+    return np.argwhere(mask).astype(np.int64).reshape(-1, 2)
+
+
+def _blocked(unsensed: NDArray[np.bool_], truth: NDArray[np.uint8], sensed: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """Unsensed cells whose every in-grid neighbour is a sensed obstacle or outside cell."""
+    unsafe = sensed & (truth != 0)
+    pad = np.pad(unsafe, 1, constant_values=True)
+    return unsensed & pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:]
+
+
+def build_result(
+    grid: Grid,
+    start: Cell,
+    spec: Any,
+    params: dict[str, Any],
+    raw: RawTrace,
+    seconds: float,
+) -> CoverageResult:
+    """Turn a planner's raw trace into a :class:`CoverageResult` (the simulator's side)."""
+    h, w = grid.shape
+    flat = np.ascontiguousarray(raw.path, dtype=np.int32)
+    path = np.empty((flat.shape[0], 2), np.int32)
+    np.divmod(flat, w, out=(path[:, 0], path[:, 1]))
+    truth = grid.cells
+    metrics = compute_metrics(truth, start, flat, seconds)
+    sensed = footprint_mask(flat, (h, w))
+    inside = truth != OUTSIDE
+    unsensed = inside & ~sensed
+    if raw.status == RUN_BUDGET:
+        status = "budget_exhausted"
+    elif raw.status == RUN_ILLEGAL:
+        status = "illegal_move"
+    else:
+        status = "complete" if metrics["coverage"] >= 1.0 else "incomplete"
+    return CoverageResult(
+        planner=spec.name,
+        params=params,
+        grid=grid,
+        start=start,
+        path=path,
+        step_kinds=np.ascontiguousarray(raw.kinds, dtype=np.uint8),
+        obstacles_found=_cells(sensed & (truth == OBSTACLE)),
+        unsensed=_cells(unsensed),
+        blocked=_cells(_blocked(unsensed, truth, sensed)),
+        status=status,
+        metrics=metrics,
+        stats=dict(raw.extras),
+    )

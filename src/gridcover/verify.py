@@ -1,0 +1,185 @@
+"""An independent certificate of a coverage run, recomputed from the path alone.
+
+:func:`verify` does not trust anything a planner, the simulator or the metrics module
+computed: it takes the ground truth and the path, and recomputes with plain numpy/scipy
+(a different implementation from :mod:`gridcover.metrics`) what the run sensed, then
+compares every claim of the result with it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy import ndimage
+
+from gridcover.grid import FREE, OBSTACLE, OUTSIDE, Grid, as_grid
+
+__all__ = ["Verdict", "verify"]
+
+_CROSS = ndimage.generate_binary_structure(2, 1)
+
+
+@dataclass
+class Verdict:
+    """The verifier's answer.
+
+    ``ok`` is true when there is no reason against the run; ``reasons`` says precisely what
+    is wrong (first offending step, counts). The other fields are recomputed from the path.
+    """
+
+    ok: bool
+    reasons: list[str] = field(default_factory=list)
+    moves: int = 0
+    sensed: int = 0
+    sensable: int = 0
+    coverage: float = 0.0
+    obstacles_found: int = 0
+    unsensed: int = 0
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+    def __str__(self) -> str:
+        head = "verified" if self.ok else "NOT verified"
+        tail = f"; moves {self.moves}, coverage {self.coverage:.4%} of {self.sensable} sensable"
+        return head + tail + "".join(f"\n  - {r}" for r in self.reasons)
+
+
+def _get(result: Any, key: str) -> Any:
+    if isinstance(result, Mapping):
+        return result.get(key)
+    return getattr(result, key, None)
+
+
+def _cellset(a: Any) -> set[tuple[int, int]]:
+    arr = np.asarray(a if a is not None else [], dtype=np.int64).reshape(-1, 2)
+    return {(int(r), int(c)) for r, c in arr}
+
+
+def verify(
+    grid: Grid | ArrayLike,
+    result: Any,
+    *,
+    require_complete: bool | None = None,
+) -> Verdict:
+    """Check ``result`` (a :class:`CoverageResult` or its JSON dict) against ``grid``.
+
+    Checks, from the path alone:
+
+    * the path is non-empty, starts at the result's start, and stays on the grid;
+    * every step goes to a 4-neighbour; no path cell is an obstacle or outside;
+    * every entered cell was sensed (in the cardinal footprint of an earlier path cell)
+      before it was entered;
+    * the result's moves, obstacles found, unsensed cells, sensed count and coverage match
+      what the path senses;
+    * ``status == "complete"`` only if every sensable cell was sensed; with
+      ``require_complete=True``, that every sensable cell was sensed whatever the status.
+
+    Examples
+    --------
+    >>> import numpy as np, gridcover
+    >>> g = np.zeros((3, 4), bool)
+    >>> gridcover.verify(g, gridcover.cover(g)).ok
+    True
+    """
+    g = as_grid(grid)
+    truth = g.cells
+    h, w = truth.shape
+    reasons: list[str] = []
+    path = np.asarray(_get(result, "path"), dtype=np.int64).reshape(-1, 2)
+    if len(path) == 0:
+        return Verdict(False, ["the path is empty"])
+    start = _get(result, "start")
+    if start is not None and tuple(int(x) for x in start) != (int(path[0, 0]), int(path[0, 1])):
+        reasons.append(f"path[0] {tuple(path[0].tolist())} is not the start {tuple(start)}")
+    inb = (path[:, 0] >= 0) & (path[:, 0] < h) & (path[:, 1] >= 0) & (path[:, 1] < w)
+    if not inb.all():
+        k = int(np.argmin(inb))
+        reasons.append(f"{int((~inb).sum())} path cells off the {h}x{w} grid, first at step {k}")
+        return Verdict(False, reasons, moves=len(path) - 1)
+    kinds = truth[path[:, 0], path[:, 1]]
+    for code, what in ((OBSTACLE, "an obstacle"), (OUTSIDE, "outside the area")):
+        bad = kinds == code
+        if bad.any():
+            k = int(np.argmax(bad))
+            reasons.append(
+                f"{int(bad.sum())} path cells are {what}, first {tuple(path[k].tolist())} "
+                f"at step {k}"
+            )
+    step = np.abs(np.diff(path, axis=0)).sum(axis=1)
+    if (step != 1).any():
+        k = int(np.argmax(step != 1))
+        reasons.append(
+            f"{int((step != 1).sum())} steps are not to a 4-neighbour, first at step {k + 1}: "
+            f"{tuple(path[k].tolist())} -> {tuple(path[k + 1].tolist())}"
+        )
+    # sensed before entered: first time each cell is in a footprint vs first time entered
+    flat = path[:, 0] * w + path[:, 1]
+    n = len(flat)
+    big = np.iinfo(np.int64).max
+    first_sensed = np.full(h * w, big, np.int64)
+    t = np.arange(n, dtype=np.int64)
+    for dr, dc in ((0, 0), (-1, 0), (1, 0), (0, -1), (0, 1)):
+        rr, cc = path[:, 0] + dr, path[:, 1] + dc
+        ok = (rr >= 0) & (rr < h) & (cc >= 0) & (cc < w)
+        np.minimum.at(first_sensed, rr[ok] * w + cc[ok], t[ok])
+    entered_cells, first_entry = np.unique(flat, return_index=True)
+    early = (first_sensed[entered_cells] >= first_entry) & (entered_cells != flat[0])
+    if early.any():
+        k = int(first_entry[early].min())
+        reasons.append(f"cell {tuple(path[k].tolist())} entered at step {k} before it was sensed")
+    sensed = (first_sensed < big).reshape(h, w)
+    inside = truth != OUTSIDE
+    s0 = (int(path[0, 0]), int(path[0, 1]))
+    lab, _ = ndimage.label(truth == FREE, _CROSS)
+    comp = (lab == lab[s0]) if truth[s0] == FREE else np.zeros_like(sensed)
+    sensable = ndimage.binary_dilation(comp, _CROSS) & inside
+    n_sensable = int(sensable.sum())
+    covered = int((sensed & sensable).sum())
+    coverage = covered / n_sensable if n_sensable else 1.0
+    found = sensed & (truth == OBSTACLE)
+    unsensed = inside & ~sensed
+    # the result's claims
+    metrics = _get(result, "metrics") or {}
+    if "moves" in metrics and int(metrics["moves"]) != n - 1:
+        reasons.append(f"metrics.moves is {metrics['moves']} but the path has {n - 1} moves")
+    if "sensed" in metrics and int(metrics["sensed"]) != int((sensed & inside).sum()):
+        reasons.append(
+            f"metrics.sensed is {metrics['sensed']} but the path senses {int((sensed & inside).sum())}"
+        )
+    if "coverage" in metrics and abs(float(metrics["coverage"]) - coverage) > 1e-9:
+        reasons.append(f"metrics.coverage is {metrics['coverage']} but the path gives {coverage}")
+    for key, mask in (("obstacles_found", found), ("unsensed", unsensed)):
+        claim = _get(result, key)
+        if claim is None:
+            continue
+        want = {(int(r), int(c)) for r, c in np.argwhere(mask)}
+        got = _cellset(claim)
+        if want != got:
+            extra, missing = sorted(got - want)[:3], sorted(want - got)[:3]
+            reasons.append(
+                f"{key} differs from what the path senses: {len(got - want)} extra {extra}, "
+                f"{len(want - got)} missing {missing}"
+            )
+    status = _get(result, "status")
+    if status == "complete" and covered != n_sensable:
+        reasons.append(f"status is complete but {n_sensable - covered} sensable cells were not sensed")
+    if require_complete and covered != n_sensable:
+        miss = [tuple(x) for x in np.argwhere(sensable & ~sensed)[:5].tolist()]
+        reasons.append(f"{n_sensable - covered} sensable cells never sensed, e.g. {miss}")
+    return Verdict(
+        ok=not reasons,
+        reasons=reasons,
+        moves=n - 1,
+        sensed=int((sensed & inside).sum()),
+        sensable=n_sensable,
+        coverage=coverage,
+        obstacles_found=int(found.sum()),
+        unsensed=int(unsensed.sum()),
+    )
+
+
