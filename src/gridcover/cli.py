@@ -65,19 +65,56 @@ def cli() -> None:
 
 @cli.command()
 @click.argument("map_path", metavar="[MAP]", required=False)
-@click.option("--scenario", "-s", metavar="NAME", help="A built-in field (see `gridcover scenarios`).")
-@click.option("--planner", "-p", default="tracc", show_default=True, help="Planner (see `gridcover planners`).")
-@click.option("--start", metavar="R,C|Cn", help="Start cell, as ROW,COL (0-based) or a paper id like C1.")
-@click.option("--param", "params", multiple=True, metavar="NAME=VALUE", help="A planner parameter; repeatable.")
+@click.option(
+    "--scenario", "-s", metavar="NAME", help="A built-in field (see `gridcover scenarios`)."
+)
+@click.option(
+    "--planner",
+    "-p",
+    default="tracc",
+    show_default=True,
+    help="Planner (see `gridcover planners`).",
+)
+@click.option(
+    "--start", metavar="R,C|Cn", help="Start cell, as ROW,COL (0-based) or a paper id like C1."
+)
+@click.option(
+    "--param",
+    "params",
+    multiple=True,
+    metavar="NAME=VALUE",
+    help="A planner parameter; repeatable.",
+)
 @click.option("--budget", type=click.IntRange(min=0), help="Stop after this many moves.")
-@click.option("--json", "json_out", metavar="FILE|-", help="Write the result as JSON (gridcover.result/1); - for stdout.")
-@click.option("--plot", "plot_out", metavar="FILE.png", help="Draw the result like the paper's figures.")
-@click.option("--ids", type=click.Choice(["paper", "rc"]), default="paper", show_default=True,
-              help="Print cells as paper ids Cn or as (row,col).")
+@click.option(
+    "--json",
+    "json_out",
+    metavar="FILE|-",
+    help="Write the result as JSON (gridcover.result/1); - for stdout.",
+)
+@click.option(
+    "--plot", "plot_out", metavar="FILE.png", help="Draw the result like the paper's figures."
+)
+@click.option(
+    "--ids",
+    type=click.Choice(["paper", "rc"]),
+    default="paper",
+    show_default=True,
+    help="Print cells as paper ids Cn or as (row,col).",
+)
 @click.option("--quiet", "-q", is_flag=True, help="Print only the summary line.")
-def run(map_path: str | None, scenario: str | None, planner: str, start: str | None,
-        params: tuple[str, ...], budget: int | None, json_out: str | None, plot_out: str | None,
-        ids: str, quiet: bool) -> None:
+def run(
+    map_path: str | None,
+    scenario: str | None,
+    planner: str,
+    start: str | None,
+    params: tuple[str, ...],
+    budget: int | None,
+    json_out: str | None,
+    plot_out: str | None,
+    ids: str,
+    quiet: bool,
+) -> None:
     """Cover MAP (a text map; see docs/formats.md) or a --scenario with a planner.
 
     With neither, runs the paper's Fig. 4 scenario. Prints the traversal (as Cn ids when the
@@ -97,32 +134,50 @@ def run(map_path: str | None, scenario: str | None, planner: str, start: str | N
         how = "given"
     else:
         s = grid.default_start()
-        how = "the map's start" if grid.start is not None else (
-            "C1" if s == (0, 0) else "nearest the top-left corner in the largest free component")
+        how = (
+            "the map's start"
+            if grid.start is not None
+            else (
+                "C1" if s == (0, 0) else "nearest the top-left corner in the largest free component"
+            )
+        )
     result = cover(grid, start=s, planner=planner, budget=budget, **given)
     verdict = verify(grid, result)
     to_stdout = json_out == "-"
-    echo = (lambda *a, **k: click.echo(*a, err=True, **k)) if to_stdout else click.echo
+
+    def echo(message: str) -> None:
+        click.echo(message, err=to_stdout)
+
     h, w = grid.shape
     m = result.metrics
     style = ids
     if not quiet:
-        echo(f"map: {source} ({h}x{w}, {grid.free_count} free, {grid.obstacle_count} obstacles"
-             + (f", {grid.outside_count} outside" if grid.outside_count else "") + ")")
+        echo(
+            f"map: {source} ({h}x{w}, {grid.free_count} free, {grid.obstacle_count} obstacles"
+            + (f", {grid.outside_count} outside" if grid.outside_count else "")
+            + ")"
+        )
         echo(f"planner: {spec.name}" + (f" {result.params}" if result.params else ""))
         echo(f"start: {_fmt_cells([s], w, style)} = ({s[0]},{s[1]}) [{how}]")
         if h * w <= ID_LIST_MAX_CELLS:
             echo(f"traversal ({len(result.path)} cells): {_fmt_cells(result.path, w, style)}")
         else:
             echo(f"traversal: {len(result.path)} cells (list them with --json)")
-        echo(f"obstacles found ({len(result.obstacles_found)}): "
-             + (_fmt_cells(result.obstacles_found[:200], w, style) or "none")
-             + (" ..." if len(result.obstacles_found) > 200 else ""))
+        echo(
+            f"obstacles found ({len(result.obstacles_found)}): "
+            + (_fmt_cells(result.obstacles_found[:200], w, style) or "none")
+            + (" ..." if len(result.obstacles_found) > 200 else "")
+        )
         blocked = {(int(r), int(c)) for r, c in result.blocked}
         uns = [(int(r), int(c)) for r, c in result.unsensed]
         if uns:
-            named = [f"{_fmt_cells([u], w, style)}{' (blocked)' if u in blocked else ''}" for u in uns[:200]]
-            echo(f"not scanned ({len(uns)}): " + " ".join(named) + (" ..." if len(uns) > 200 else ""))
+            named = [
+                f"{_fmt_cells([u], w, style)}{' (blocked)' if u in blocked else ''}"
+                for u in uns[:200]
+            ]
+            echo(
+                f"not scanned ({len(uns)}): " + " ".join(named) + (" ..." if len(uns) > 200 else "")
+            )
         else:
             echo("not scanned: none")
     echo(

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 __all__ = [
     "GridcoverError",
+    "InvalidParameterError",
     "InvalidStartError",
     "MapFormatError",
     "UnknownPlannerError",
     "UnknownScenarioError",
-    "InvalidParameterError",
 ]
 
 

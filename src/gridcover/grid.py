@@ -108,11 +108,15 @@ class Grid:
     def __post_init__(self) -> None:
         a = np.asarray(self.cells)
         if a.ndim != 2 or a.shape[0] == 0 or a.shape[1] == 0:
-            raise MapFormatError(f"{self.name}: a grid must be a non-empty 2-D array, got shape {a.shape}")
+            raise MapFormatError(
+                f"{self.name}: a grid must be a non-empty 2-D array, got shape {a.shape}"
+            )
         if a.dtype != np.uint8:
             a = a.astype(np.uint8)
         if a.size and int(a.max()) > OUTSIDE:
-            raise MapFormatError(f"{self.name}: cell values must be 0 (free), 1 (obstacle) or 2 (outside)")
+            raise MapFormatError(
+                f"{self.name}: cell values must be 0 (free), 1 (obstacle) or 2 (outside)"
+            )
         a = np.array(a, dtype=np.uint8, order="C", copy=True)
         a.setflags(write=False)
         object.__setattr__(self, "cells", a)
@@ -153,7 +157,7 @@ class Grid:
         return cell_id(cell, self.width)
 
     def check_start(self, start: Cell) -> Cell:
-        """Return ``start`` as ints, or raise :class:`InvalidStartError` if it cannot start a run."""
+        """Return ``start`` as ints; raise :class:`InvalidStartError` if it cannot start a run."""
         r, c = int(start[0]), int(start[1])
         h, w = self.shape
         if not (0 <= r < h and 0 <= c < w):
@@ -162,7 +166,9 @@ class Grid:
         if kind == OBSTACLE:
             raise InvalidStartError(f"start ({r}, {c}) = {self.cell_id((r, c))} is an obstacle")
         if kind == OUTSIDE:
-            raise InvalidStartError(f"start ({r}, {c}) = {self.cell_id((r, c))} is outside the area")
+            raise InvalidStartError(
+                f"start ({r}, {c}) = {self.cell_id((r, c))} is outside the area"
+            )
         return r, c
 
     def default_start(self) -> Cell:

@@ -184,7 +184,8 @@ def sensable_mask(truth: NDArray[np.uint8], start: tuple[int, int]) -> NDArray[n
     flat = np.ascontiguousarray(truth).reshape(-1)
     comp = _component(flat, h, w, start[0] * w + start[1])
     fp = footprint_mask(np.flatnonzero(comp).astype(np.int32), (h, w))
-    return fp & (truth != OUTSIDE)
+    out: NDArray[np.bool_] = fp & (truth != OUTSIDE)
+    return out
 
 
 def compute_metrics(

@@ -118,11 +118,16 @@ def _cells(mask: NDArray[np.bool_]) -> NDArray[np.int64]:
     return np.argwhere(mask).astype(np.int64).reshape(-1, 2)
 
 
-def _blocked(unsensed: NDArray[np.bool_], truth: NDArray[np.uint8], sensed: NDArray[np.bool_]) -> NDArray[np.bool_]:
+def _blocked(
+    unsensed: NDArray[np.bool_], truth: NDArray[np.uint8], sensed: NDArray[np.bool_]
+) -> NDArray[np.bool_]:
     """Unsensed cells whose every in-grid neighbour is a sensed obstacle or outside cell."""
     unsafe = sensed & (truth != 0)
     pad = np.pad(unsafe, 1, constant_values=True)
-    return unsensed & pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:]
+    out: NDArray[np.bool_] = (
+        unsensed & pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:]
+    )
+    return out
 
 
 def build_result(

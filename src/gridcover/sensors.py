@@ -33,9 +33,7 @@ def _sense_one(truth: NDArray[np.uint8], know: NDArray[np.uint8], i: int) -> int
 
 
 @njit(cache=True)
-def sense_cross(
-    truth: NDArray[np.uint8], know: NDArray[np.uint8], h: int, w: int, i: int
-) -> int:
+def sense_cross(truth: NDArray[np.uint8], know: NDArray[np.uint8], h: int, w: int, i: int) -> int:
     """Sense cell ``i`` (flat index) and its in-bounds cardinal neighbours.
 
     Writes the newly sensed cells into ``know`` and returns how many of them are unsafe

@@ -24,13 +24,13 @@ from gridcover import knowledge as K
 from gridcover.grid import Cell, Grid
 
 __all__ = [
+    "RUN_BUDGET",
+    "RUN_ILLEGAL",
+    "RUN_OK",
     "STEP_DETOUR",
     "STEP_FLOW",
     "STEP_START",
     "STEP_SWEEP",
-    "RUN_BUDGET",
-    "RUN_ILLEGAL",
-    "RUN_OK",
     "RawTrace",
     "enter",
     "new_trace",

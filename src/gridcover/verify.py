@@ -147,10 +147,9 @@ def verify(
     metrics = _get(result, "metrics") or {}
     if "moves" in metrics and int(metrics["moves"]) != n - 1:
         reasons.append(f"metrics.moves is {metrics['moves']} but the path has {n - 1} moves")
-    if "sensed" in metrics and int(metrics["sensed"]) != int((sensed & inside).sum()):
-        reasons.append(
-            f"metrics.sensed is {metrics['sensed']} but the path senses {int((sensed & inside).sum())}"
-        )
+    n_sensed = int((sensed & inside).sum())
+    if "sensed" in metrics and int(metrics["sensed"]) != n_sensed:
+        reasons.append(f"metrics.sensed is {metrics['sensed']} but the path senses {n_sensed}")
     if "coverage" in metrics and abs(float(metrics["coverage"]) - coverage) > 1e-9:
         reasons.append(f"metrics.coverage is {metrics['coverage']} but the path gives {coverage}")
     for key, mask in (("obstacles_found", found), ("unsensed", unsensed)):
@@ -167,7 +166,9 @@ def verify(
             )
     status = _get(result, "status")
     if status == "complete" and covered != n_sensable:
-        reasons.append(f"status is complete but {n_sensable - covered} sensable cells were not sensed")
+        reasons.append(
+            f"status is complete but {n_sensable - covered} sensable cells were not sensed"
+        )
     if require_complete and covered != n_sensable:
         miss = [tuple(x) for x in np.argwhere(sensable & ~sensed)[:5].tolist()]
         reasons.append(f"{n_sensable - covered} sensable cells never sensed, e.g. {miss}")
@@ -175,11 +176,9 @@ def verify(
         ok=not reasons,
         reasons=reasons,
         moves=n - 1,
-        sensed=int((sensed & inside).sum()),
+        sensed=n_sensed,
         sensable=n_sensable,
         coverage=coverage,
         obstacles_found=int(found.sum()),
         unsensed=int(unsensed.sum()),
     )
-
-

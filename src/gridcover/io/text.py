@@ -52,10 +52,10 @@ def parse_text(data: bytes, name: str = "<text>") -> Grid:
     bad = cells == 255
     if bad.any():
         r, c = (int(x) for x in np.argwhere(bad)[0])
-        ch = bytes([raw[r, c]])
-        shown = ch.decode("ascii") if 32 <= raw[r, c] < 127 else f"byte 0x{raw[r, c]:02x}"
+        b = int(raw[r, c])
+        shown = f"character {chr(b)!r}" if 32 <= b < 127 else f"byte 0x{b:02x}"
         raise MapFormatError(
-            f"{name}: unknown character {shown!r} at row {r + 1}, column {c + 1} "
+            f"{name}: unknown {shown} at row {r + 1}, column {c + 1} "
             "(use . free, # obstacle, S start, ? outside)"
         )
     starts = np.argwhere(raw == ord("S"))

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from gridcover import knowledge as K
 
-__all__ = ["Scratch", "nearest_unknown", "new_scratch", "shortest_path", "mark_unreachable"]
+__all__ = ["Scratch", "mark_unreachable", "nearest_unknown", "new_scratch", "shortest_path"]
 
 _UNKNOWN = K.UNKNOWN
 _FREE = K.FREE
@@ -31,7 +31,9 @@ Scratch = tuple[NDArray[np.int32], NDArray[np.int32], NDArray[np.int32], NDArray
 
 
 @njit(cache=True)
-def new_scratch(n: int) -> tuple[NDArray[np.int32], NDArray[np.int32], NDArray[np.int32], NDArray[np.int64]]:
+def new_scratch(
+    n: int,
+) -> tuple[NDArray[np.int32], NDArray[np.int32], NDArray[np.int32], NDArray[np.int64]]:
     """``(mark, dist, queue, ctr)`` for a grid of ``n`` cells."""
     ctr = np.zeros(2, np.int64)
     return np.zeros(n, np.int32), np.empty(n, np.int32), np.empty(n, np.int32), ctr
@@ -40,7 +42,7 @@ def new_scratch(n: int) -> tuple[NDArray[np.int32], NDArray[np.int32], NDArray[n
 @njit(cache=True, inline="always")
 def _passable(know: NDArray[np.uint8], i: int) -> bool:
     k = know[i]
-    return k == _FREE or k == _UNKNOWN
+    return bool(k == _FREE or k == _UNKNOWN)
 
 
 @njit(cache=True)
@@ -50,7 +52,7 @@ def _next_stamp(mark: NDArray[np.int32], ctr: NDArray[np.int64]) -> int:
         mark[:] = 0
         ctr[0] = 1
     ctr[1] += 1  # searches run, for statistics
-    return ctr[0]
+    return int(ctr[0])
 
 
 @njit(cache=True)

@@ -37,7 +37,9 @@ def _figure(h: int, w: int) -> tuple[Any, Any]:
     return fig, ax
 
 
-def plot_result(result: CoverageResult, dest: str | Path, *, ids: bool = True, title: str | None = None) -> None:
+def plot_result(
+    result: CoverageResult, dest: str | Path, *, ids: bool = True, title: str | None = None
+) -> None:
     """Draw ``result`` and save it to ``dest`` (PNG, SVG or PDF by extension)."""
     import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
@@ -60,8 +62,15 @@ def plot_result(result: CoverageResult, dest: str | Path, *, ids: bool = True, t
     state[truth == OUTSIDE] = 5
     cmap = ListedColormap(["#f4c7c3", "#eef3fb", "#cfe0f7", "#4a4a4a", "#9a9a9a", "#ffffff"])
     fig, ax = _figure(h, w)
-    ax.imshow(state, cmap=cmap, vmin=0, vmax=5, interpolation="nearest", origin="upper",
-              extent=(-0.5, w - 0.5, h - 0.5, -0.5))
+    ax.imshow(
+        state,
+        cmap=cmap,
+        vmin=0,
+        vmax=5,
+        interpolation="nearest",
+        origin="upper",
+        extent=(-0.5, w - 0.5, h - 0.5, -0.5),
+    )
     detail = h * w <= DETAIL_MAX_CELLS
     kinds = result.step_kinds
     if detail:
@@ -70,8 +79,16 @@ def plot_result(result: CoverageResult, dest: str | Path, *, ids: bool = True, t
         ax.grid(which="minor", color="#8c9bb0", linewidth=0.6)
         ax.tick_params(which="minor", length=0)
         for r, c in np.argwhere(truth == OBSTACLE):
-            ax.add_patch(Circle((c, r), 0.36, facecolor="#2b2b2b" if sensed[r, c] else "#8a8a8a",
-                                edgecolor="black", linewidth=0.8, zorder=3))
+            ax.add_patch(
+                Circle(
+                    (c, r),
+                    0.36,
+                    facecolor="#2b2b2b" if sensed[r, c] else "#8a8a8a",
+                    edgecolor="black",
+                    linewidth=0.8,
+                    zorder=3,
+                )
+            )
         if ids:
             fs = max(4.0, min(7.0, 80 / max(h, w)))
             for r in range(h):
@@ -79,20 +96,42 @@ def plot_result(result: CoverageResult, dest: str | Path, *, ids: bool = True, t
                     if truth[r, c] == OUTSIDE:
                         continue
                     colour = "white" if truth[r, c] == OBSTACLE else "#33415c"
-                    ax.text(c - 0.44, r - 0.28, f"C{r * w + c + 1}", fontsize=fs, color=colour,
-                            ha="left", va="center", zorder=4)
+                    ax.text(
+                        c - 0.44,
+                        r - 0.28,
+                        f"C{r * w + c + 1}",
+                        fontsize=fs,
+                        color=colour,
+                        ha="left",
+                        va="center",
+                        zorder=4,
+                    )
         for q in range(1, len(result.path)):
             (r0, c0), (r1, c1) = result.path[q - 1], result.path[q]
             colour = FLOW_COLOUR if kinds[q] == STEP_FLOW else DIVERTED_COLOUR
-            ax.annotate("", xy=(c1, r1), xytext=(c0, r0), zorder=5,
-                        arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 1.6,
-                                    "shrinkA": 3, "shrinkB": 3, "mutation_scale": 9})
+            ax.annotate(
+                "",
+                xy=(c1, r1),
+                xytext=(c0, r0),
+                zorder=5,
+                arrowprops={
+                    "arrowstyle": "-|>",
+                    "color": colour,
+                    "lw": 1.6,
+                    "shrinkA": 3,
+                    "shrinkB": 3,
+                    "mutation_scale": 9,
+                },
+            )
     else:
         pts = result.path[:, ::-1].astype(np.float32)
         segs = np.stack([pts[:-1], pts[1:]], axis=1)
-        colours = np.where((kinds[1:] == STEP_FLOW)[:, None], _rgba(FLOW_COLOUR), _rgba(DIVERTED_COLOUR))
+        colours = np.where(
+            (kinds[1:] == STEP_FLOW)[:, None], _rgba(FLOW_COLOUR), _rgba(DIVERTED_COLOUR)
+        )
         lw = max(0.2, min(1.2, 300 / max(h, w)))
-        ax.add_collection(LineCollection(segs, colors=colours, linewidths=lw, zorder=5))
+        lines = LineCollection(segs, colors=colours, linewidths=lw, zorder=5)  # type: ignore[arg-type]
+        ax.add_collection(lines)
         ax.set_xticks([])
         ax.set_yticks([])
     for r, c in result.blocked:
@@ -104,7 +143,17 @@ def plot_result(result: CoverageResult, dest: str | Path, *, ids: bool = True, t
     ax.plot(ec, er, marker="s", ms=mark + 3, color="#8e44ad", zorder=7, mec="black")
     if detail:
         ax.text(sc, sr, "S", ha="center", va="center", fontsize=8, weight="bold", zorder=8)
-        ax.text(ec, er, "E", ha="center", va="center", fontsize=8, weight="bold", color="white", zorder=8)
+        ax.text(
+            ec,
+            er,
+            "E",
+            ha="center",
+            va="center",
+            fontsize=8,
+            weight="bold",
+            color="white",
+            zorder=8,
+        )
     ax.set_xlim(-0.5, w - 0.5)
     ax.set_ylim(h - 0.5, -0.5)
     ax.set_aspect("equal")
@@ -113,8 +162,12 @@ def plot_result(result: CoverageResult, dest: str | Path, *, ids: bool = True, t
         ax.set_yticks(range(h))
         ax.tick_params(labelsize=7)
     m = result.metrics
-    ax.set_title(title or f"{grid.name} — {result.planner}: {m['moves']} moves, "
-                 f"coverage {m['coverage']:.2%}, {len(result.blocked)} blocked", fontsize=10)
+    ax.set_title(
+        title
+        or f"{grid.name} — {result.planner}: {m['moves']} moves, "
+        f"coverage {m['coverage']:.2%}, {len(result.blocked)} blocked",
+        fontsize=10,
+    )
     handles = [
         Line2D([0], [0], color=FLOW_COLOUR, lw=2, label="flow path"),
         Line2D([0], [0], color=DIVERTED_COLOUR, lw=2, label="diverted path"),
@@ -124,7 +177,9 @@ def plot_result(result: CoverageResult, dest: str | Path, *, ids: bool = True, t
         Line2D([0], [0], marker="o", color="#f39c12", lw=0, label="start S", mec="black"),
         Line2D([0], [0], marker="s", color="#8e44ad", lw=0, label="end E", mec="black"),
     ]
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    ax.legend(
+        handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False
+    )
     fig.tight_layout()
     fig.savefig(dest, dpi=150 if detail else 200)
     plt.close(fig)

@@ -1,0 +1,157 @@
+"""The command line: output, JSON contract, figures and clean failures."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from gridcover.cli import main
+
+
+def cli(capsys, *args: str) -> tuple[int, str, str]:
+    try:
+        main(list(args))
+        code = 0
+    except SystemExit as e:
+        code = int(e.code or 0)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_run_without_arguments_runs_fig4(capsys):
+    code, out, _ = cli(capsys, "run")
+    assert code == 0
+    assert "scenario paper-fig4" in out
+    assert "start: C1 = (0,0)" in out
+    assert "traversal (79 cells): C1 C2 C3 C4 C15 C16 C17 C6" in out
+    assert "not scanned (1): C41 (blocked)" in out
+    assert "obstacles found (8): C5 " in out
+    assert "verifier: verified" in out
+
+
+def test_json_contract(capsys, tmp_path):
+    f = tmp_path / "r.json"
+    code, _, _ = cli(capsys, "run", "--scenario", "paper-fig2", "--json", str(f))
+    assert code == 0
+    d = json.loads(f.read_text())
+    assert d["schema"] == "gridcover.result/1"
+    assert d["planner"] == "tracc" and d["start"] == [0, 0]
+    assert d["grid"] == {"height": 11, "width": 11}
+    assert d["path"][0] == [0, 0] and d["path"][-1] == [10, 0] and len(d["path"]) == 71
+    assert d["obstacles_found"] == [] and d["unsensed"] == [] and d["status"] == "complete"
+    assert set(d["metrics"]) >= {
+        "moves",
+        "turns",
+        "visited",
+        "revisits",
+        "sensed",
+        "coverage",
+        "flow_redundancy",
+        "seconds",
+    }
+    assert d["metrics"]["moves"] == 70
+
+
+def test_json_to_stdout_is_pure_json(capsys):
+    code, out, err = cli(capsys, "run", "--scenario", "paper-fig3", "--json", "-")
+    assert code == 0
+    assert json.loads(out)["path"][4] == [1, 3]
+    assert "traversal" in err
+
+
+def test_map_file_start_and_rc_ids(capsys, tmp_path):
+    m = tmp_path / "m.txt"
+    m.write_text("#..\n...\n")
+    code, out, _ = cli(capsys, "run", str(m), "--ids", "rc")
+    assert code == 0
+    assert "start: (0,1)" in out and "nearest the top-left" in out
+    code, out, _ = cli(capsys, "run", str(m), "--start", "C6")
+    assert code == 0 and "start: C6 = (1,2) [given]" in out
+
+
+def test_plot(capsys, tmp_path):
+    f = tmp_path / "fig.png"
+    code, _, _ = cli(capsys, "run", "--scenario", "paper-fig5", "--plot", str(f))
+    assert code == 0
+    assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_param_and_listing(capsys):
+    code, out, _ = cli(capsys, "run", "--scenario", "paper-fig5", "--param", "sweep=list", "-q")
+    assert code == 0 and "status: complete" in out
+    code, out, _ = cli(capsys, "planners", "-v")
+    assert code == 0 and out.startswith("tracc") and "sweep" in out
+    code, out, _ = cli(capsys, "scenarios")
+    assert code == 0 and [ln.split()[0] for ln in out.splitlines()][:4] == [
+        "paper-fig2",
+        "paper-fig3",
+        "paper-fig4",
+        "paper-fig5",
+    ]
+
+
+BAD_FILES = {
+    "ragged.txt": (b"...\n..\n...\n", "not rectangular"),
+    "chars.txt": (b"..x\n...\n", "unknown character"),
+    "empty.txt": (b"", "empty"),
+    "binary.txt": (b"\x00\x01\x02\xff", "binary"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_FILES))
+def test_bad_files_fail_cleanly(capsys, tmp_path, name):
+    data, words = BAD_FILES[name]
+    f = tmp_path / name
+    f.write_bytes(data)
+    code, _, err = cli(capsys, "run", str(f))
+    assert code == 2
+    assert err.startswith("gridcover: error: ") and words in err and name in err
+    assert len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--start", "0,2"], "is an obstacle"),
+        (["--start", "5,5"], "outside the 2x3 grid"),
+        (["--start", "x"], "neither"),
+        (["--planner", "no-such"], "unknown planner 'no-such'"),
+        (["--param", "sweep=sideways"], "choose one of nearest, list"),
+        (["--param", "speed=3"], "no parameter 'speed'"),
+    ],
+)
+def test_bad_options_fail_cleanly(capsys, tmp_path, args, words):
+    good = tmp_path / "good.txt"
+    good.write_text("..#\n...\n")
+    code, _, err = cli(capsys, "run", str(good), *args)
+    assert code == 2 and words in err and len(err.strip().splitlines()) == 1
+
+
+def test_unknown_scenario_and_missing_file(capsys, tmp_path):
+    code, _, err = cli(capsys, "run", "--scenario", "no-such")
+    assert code == 2 and "unknown scenario 'no-such'" in err
+    code, _, err = cli(capsys, "run", str(tmp_path / "nope.txt"))
+    assert code == 2 and "no such file" in err
+
+
+def test_installed_command_fails_without_traceback(tmp_path):
+    f = tmp_path / "ragged.txt"
+    f.write_text("...\n..\n")
+    p = subprocess.run(
+        [sys.executable, "-m", "gridcover", "run", str(f)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert (
+        p.stderr.strip()
+        == f"gridcover: error: {f}: not rectangular: row 2 has 2 cells, row 1 has 3"
+    )
+    p = subprocess.run(
+        [sys.executable, "-m", "gridcover", "--help"], capture_output=True, text=True, timeout=120
+    )
+    assert p.returncode == 0 and "run" in p.stdout and "scenarios" in p.stdout
