@@ -32,7 +32,7 @@ def _sense_one(truth: NDArray[np.uint8], know: NDArray[np.uint8], i: int) -> int
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sense_cross(truth: NDArray[np.uint8], know: NDArray[np.uint8], h: int, w: int, i: int) -> int:
     """Sense cell ``i`` (flat index) and its in-bounds cardinal neighbours.
 

@@ -70,7 +70,7 @@ def _grow(
     return p2, k2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def enter(
     know: NDArray[np.uint8],
     w: int,

@@ -35,7 +35,7 @@ def new_scratch(
     n: int,
 ) -> tuple[NDArray[np.int32], NDArray[np.int32], NDArray[np.int32], NDArray[np.int64]]:
     """``(mark, dist, queue, ctr)`` for a grid of ``n`` cells."""
-    ctr = np.zeros(2, np.int64)
+    ctr = np.zeros(4, np.int64)  # stamp, searches, cells labelled, -
     return np.zeros(n, np.int32), np.empty(n, np.int32), np.empty(n, np.int32), ctr
 
 
@@ -123,6 +123,7 @@ def shortest_path(
                 dist[j] = d
                 queue[tail] = j
                 tail += 1
+    ctr[2] += tail
     if not found:
         return np.empty(0, np.int32), -tail
     length = dist[src]
@@ -218,4 +219,5 @@ def nearest_unknown(
                 dist[j] = d
                 queue[tail] = j
                 tail += 1
+    ctr[2] += tail
     return best

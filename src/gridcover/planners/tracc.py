@@ -256,7 +256,7 @@ def run(
 ) -> RawTrace:
     """Run TRACC; ``truth`` is only handed to the simulator's sensor."""
     r0, _, flipv, fliph, nflow = flow_layout(h, w, divmod(start, w))
-    path, kinds, status, searches, _ = _tracc_kernel(
+    path, kinds, status, searches, ctr = _tracc_kernel(
         truth, h, w, start, r0, flipv, fliph, nflow, params["sweep"] == "list", budget
     )
-    return RawTrace(path, kinds, status, {"searches": searches})
+    return RawTrace(path, kinds, status, {"searches": searches, "labelled": int(ctr[2])})
