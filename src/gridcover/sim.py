@@ -3,8 +3,8 @@
 Two layers:
 
 * compiled primitives used inside planner kernels — :func:`enter` (the only way an agent
-  moves: it checks the step is to a 4-neighbour already sensed free, records it, and
-  senses on arrival) and the growable trace buffers;
+  moves: it checks the step is to a 4-neighbour already sensed free and records it) and
+  the growable trace buffers;
 * :func:`simulate`, the Python driver that prepares the arrays, calls the planner's kernel
   and turns its raw trace into a :class:`~gridcover.result.CoverageResult`.
 
@@ -24,7 +24,10 @@ from gridcover import knowledge as K
 from gridcover.grid import Cell, Grid
 
 __all__ = [
+    "ENTER_FULL",
+    "ENTER_ILLEGAL",
     "RUN_BUDGET",
+    "RUN_FULL",
     "RUN_ILLEGAL",
     "RUN_OK",
     "STEP_DETOUR",
@@ -33,6 +36,7 @@ __all__ = [
     "STEP_SWEEP",
     "RawTrace",
     "enter",
+    "grow_trace",
     "new_trace",
     "simulate",
 ]
@@ -47,6 +51,11 @@ STEP_SWEEP = 3  #: a move of the final sweep to unchecked cells
 RUN_OK = 0
 RUN_BUDGET = 1
 RUN_ILLEGAL = 2
+RUN_FULL = 3  #: internal: the trace buffers are full; grow them and resume
+
+#: What :func:`enter` returns instead of a length when it refuses a move.
+ENTER_ILLEGAL = -1
+ENTER_FULL = -2
 
 _K_FREE = K.FREE
 
@@ -59,10 +68,11 @@ def new_trace(capacity: int) -> tuple[NDArray[np.int32], NDArray[np.uint8]]:
 
 
 @njit(cache=True)
-def _grow(
-    path: NDArray[np.int32], kinds: NDArray[np.uint8], n: int
+def grow_trace(
+    path: NDArray[np.int32], kinds: NDArray[np.uint8], n: int, need: int
 ) -> tuple[NDArray[np.int32], NDArray[np.uint8]]:
-    cap = 2 * path.shape[0]
+    """Buffers holding the first ``n`` steps with room for at least ``need`` (grows ×1.5)."""
+    cap = max(need, path.shape[0] + path.shape[0] // 2 + 16)
     p2 = np.empty(cap, np.int32)
     k2 = np.empty(cap, np.uint8)
     p2[:n] = path[:n]
@@ -79,23 +89,25 @@ def enter(
     n: int,
     nxt: int,
     kind: int,
-) -> tuple[NDArray[np.int32], NDArray[np.uint8], int]:
+) -> int:
     """Move the agent from ``path[n-1]`` into cell ``nxt`` and record the step.
 
-    Returns the (possibly grown) buffers and the new length, or length ``-1`` if the move is
-    illegal: not to a 4-neighbour, or into a cell not sensed free. The caller senses next.
+    Returns the new path length, :data:`ENTER_ILLEGAL` if the move is not to a 4-neighbour
+    or not into a cell sensed free, or :data:`ENTER_FULL` if the buffers have no room
+    (nothing is written then; the kernel grows them with :func:`grow_trace` and resumes).
+    The caller senses next.
     """
     cur = path[n - 1]
     d = nxt - cur
     if not (d == w or d == -w or (d == 1 and nxt % w != 0) or (d == -1 and cur % w != 0)):
-        return path, kinds, -1
+        return ENTER_ILLEGAL
     if know[nxt] != _K_FREE:
-        return path, kinds, -1
-    if n == path.shape[0]:
-        path, kinds = _grow(path, kinds, n)
+        return ENTER_ILLEGAL
+    if n >= path.shape[0]:
+        return ENTER_FULL
     path[n] = nxt
     kinds[n] = kind
-    return path, kinds, n + 1
+    return n + 1
 
 
 class RawTrace:

@@ -8,9 +8,14 @@ Tie-break (all planners): among the shortest paths, the one whose sequence of ce
 lexicographically smallest by paper id — at every step the neighbour with the smallest id
 that is still on a shortest path, i.e. the order up, left, right, down.
 
-The scratch arrays (``mark``, ``dist``, ``queue``) are allocated once per run and reused: a
-search labels only what it touches, stamped with a fresh search number in ``ctr[0]``, so
-its cost is the size of the area it explores, not the size of the grid.
+Scratch (:func:`new_scratch`) is allocated once per run and reused by every search:
+
+* ``lab`` (int32 per cell) holds ``base + distance`` for the cells the current search
+  labelled; a search takes a fresh ``base`` above every label written so far, so nothing is
+  ever cleared and a search costs what it explores, not the grid's size;
+* ``queue`` (int32 per cell) is the BFS queue; after a successful search the plan is written
+  into its front, so a plan needs no memory of its own;
+* ``ctr`` (int64): ``[base, searches, cells labelled, highest label]``.
 """
 
 from __future__ import annotations
@@ -21,22 +26,20 @@ from numpy.typing import NDArray
 
 from gridcover import knowledge as K
 
-__all__ = ["Scratch", "mark_unreachable", "nearest_unknown", "new_scratch", "shortest_path"]
+__all__ = ["mark_unreachable", "nearest_unknown_path", "new_scratch", "shortest_path"]
 
 _UNKNOWN = K.UNKNOWN
 _FREE = K.FREE
 _UNREACHABLE = K.UNREACHABLE
-
-Scratch = tuple[NDArray[np.int32], NDArray[np.int32], NDArray[np.int32], NDArray[np.int64]]
+_LABEL_CEILING = 2_000_000_000
 
 
 @njit(cache=True)
-def new_scratch(
-    n: int,
-) -> tuple[NDArray[np.int32], NDArray[np.int32], NDArray[np.int32], NDArray[np.int64]]:
-    """``(mark, dist, queue, ctr)`` for a grid of ``n`` cells."""
-    ctr = np.zeros(4, np.int64)  # stamp, searches, cells labelled, -
-    return np.zeros(n, np.int32), np.empty(n, np.int32), np.empty(n, np.int32), ctr
+def new_scratch(n: int) -> tuple[NDArray[np.int32], NDArray[np.int32], NDArray[np.int64]]:
+    """``(lab, queue, ctr)`` for a grid of ``n`` cells."""
+    ctr = np.zeros(4, np.int64)
+    ctr[3] = 0
+    return np.zeros(n, np.int32), np.empty(n, np.int32), ctr
 
 
 @njit(cache=True, inline="always")
@@ -46,13 +49,38 @@ def _passable(know: NDArray[np.uint8], i: int) -> bool:
 
 
 @njit(cache=True)
-def _next_stamp(mark: NDArray[np.int32], ctr: NDArray[np.int64]) -> int:
-    ctr[0] += 1
-    if ctr[0] >= 2147483647:
-        mark[:] = 0
-        ctr[0] = 1
-    ctr[1] += 1  # searches run, for statistics
-    return int(ctr[0])
+def _new_base(lab: NDArray[np.int32], ctr: NDArray[np.int64], n_cells: int) -> int:
+    base = ctr[3] + 1
+    if base + n_cells + 2 >= _LABEL_CEILING:
+        lab[:] = 0
+        ctr[3] = 0
+        base = 1
+    ctr[0] = base
+    ctr[1] += 1
+    return int(base)
+
+
+@njit(cache=True)
+def _walk_down(
+    h: int, w: int, src: int, lab: NDArray[np.int32], queue: NDArray[np.int32], length: int
+) -> None:
+    """Write into ``queue[:length]`` the walk from ``src`` taking, at each step, the
+    smallest-id neighbour whose label is one less (labels = distance to the target)."""
+    cur = src
+    for s in range(length):
+        want = lab[cur] - 1
+        r = cur // w
+        c = cur - r * w
+        if r > 0 and lab[cur - w] == want:
+            nxt = cur - w
+        elif c > 0 and lab[cur - 1] == want:
+            nxt = cur - 1
+        elif c < w - 1 and lab[cur + 1] == want:
+            nxt = cur + 1
+        else:
+            nxt = cur + w
+        queue[s] = nxt
+        cur = nxt
 
 
 @njit(cache=True)
@@ -62,89 +90,86 @@ def shortest_path(
     w: int,
     src: int,
     dst: int,
-    mark: NDArray[np.int32],
-    dist: NDArray[np.int32],
+    lab: NDArray[np.int32],
     queue: NDArray[np.int32],
     ctr: NDArray[np.int64],
-) -> tuple[NDArray[np.int32], int]:
-    """Shortest passable path from ``src`` to ``dst`` (both flat indices).
+) -> int:
+    """Shortest passable path from ``src`` to ``dst`` (flat indices).
 
     A breadth-first search backwards from ``dst`` that stops as soon as it labels ``src``,
     then a walk forwards from ``src`` taking the smallest-id neighbour one step closer.
 
-    Returns ``(plan, count)``. On success ``plan`` holds the cells after ``src`` up to and
-    including ``dst`` and ``count`` is its length. If ``dst`` cannot be reached, ``plan`` is
-    empty and ``count`` is ``-k``: the ``k`` cells of ``dst``'s passable region are in
-    ``queue[:k]`` (so the caller can mark them unreachable).
+    Returns ``m``. On success the plan — the cells after ``src`` up to and including
+    ``dst`` — is ``queue[:m]``. ``m == 0`` means ``dst`` is ``src`` or not passable. If
+    ``dst`` cannot be reached ``m`` is ``-k``: the ``k`` cells of ``dst``'s passable region
+    are in ``queue[:k]`` (so the caller can mark them unreachable).
     """
-    if src == dst:
-        return np.empty(0, np.int32), 0
-    if not _passable(know, dst):
-        return np.empty(0, np.int32), 0
-    stamp = _next_stamp(mark, ctr)
+    if src == dst or not _passable(know, dst):
+        return 0
+    base = _new_base(lab, ctr, h * w)
     head = 0
     tail = 1
     queue[0] = dst
-    mark[dst] = stamp
-    dist[dst] = 0
+    lab[dst] = base
     found = False
-    while head < tail and not found:
+    v = base
+    while head < tail:
         i = queue[head]
         head += 1
-        d = dist[i] + 1
+        v = lab[i] + 1
         r = i // w
         c = i - r * w
-        for k in range(4):
-            if k == 0:
-                if r == 0:
-                    continue
-                j = i - w
-            elif k == 1:
-                if c == 0:
-                    continue
-                j = i - 1
-            elif k == 2:
-                if c == w - 1:
-                    continue
-                j = i + 1
-            else:
-                if r == h - 1:
-                    continue
-                j = i + w
-            if mark[j] == stamp:
-                continue
-            if j == src:
-                mark[j] = stamp
-                dist[j] = d
-                found = True
-                break
-            if _passable(know, j):
-                mark[j] = stamp
-                dist[j] = d
-                queue[tail] = j
-                tail += 1
+        if r > 0:
+            j = i - w
+            if lab[j] < base:
+                if j == src:
+                    lab[j] = v
+                    found = True
+                    break
+                if _passable(know, j):
+                    lab[j] = v
+                    queue[tail] = j
+                    tail += 1
+        if c > 0:
+            j = i - 1
+            if lab[j] < base:
+                if j == src:
+                    lab[j] = v
+                    found = True
+                    break
+                if _passable(know, j):
+                    lab[j] = v
+                    queue[tail] = j
+                    tail += 1
+        if c < w - 1:
+            j = i + 1
+            if lab[j] < base:
+                if j == src:
+                    lab[j] = v
+                    found = True
+                    break
+                if _passable(know, j):
+                    lab[j] = v
+                    queue[tail] = j
+                    tail += 1
+        if r < h - 1:
+            j = i + w
+            if lab[j] < base:
+                if j == src:
+                    lab[j] = v
+                    found = True
+                    break
+                if _passable(know, j):
+                    lab[j] = v
+                    queue[tail] = j
+                    tail += 1
     ctr[2] += tail
+    ctr[3] = max(ctr[3], v)  # BFS labels never exceed the last level's
     if not found:
-        return np.empty(0, np.int32), -tail
-    length = dist[src]
-    plan = np.empty(length, np.int32)
-    cur = src
-    for s in range(length):
-        want = dist[cur] - 1
-        r = cur // w
-        c = cur - r * w
-        nxt = -1
-        if r > 0 and mark[cur - w] == stamp and dist[cur - w] == want:
-            nxt = cur - w
-        elif c > 0 and mark[cur - 1] == stamp and dist[cur - 1] == want:
-            nxt = cur - 1
-        elif c < w - 1 and mark[cur + 1] == stamp and dist[cur + 1] == want:
-            nxt = cur + 1
-        else:
-            nxt = cur + w
-        plan[s] = nxt
-        cur = nxt
-    return plan, length
+        return -tail
+    length = lab[src] - base
+    _walk_down(h, w, src, lab, queue, length)
+    return length
 
 
 @njit(cache=True)
@@ -157,67 +182,140 @@ def mark_unreachable(know: NDArray[np.uint8], queue: NDArray[np.int32], k: int) 
 
 
 @njit(cache=True)
-def nearest_unknown(
+def nearest_unknown_path(
     know: NDArray[np.uint8],
     h: int,
     w: int,
     src: int,
-    mark: NDArray[np.int32],
-    dist: NDArray[np.int32],
+    lab: NDArray[np.int32],
     queue: NDArray[np.int32],
     ctr: NDArray[np.int64],
-) -> int:
-    """The unknown cell nearest to ``src`` through known-free cells, or ``-1``.
+) -> tuple[int, int]:
+    """Path to the unknown cell nearest to ``src`` through known-free cells.
 
-    Nearest by path length; among equally near ones, the smallest id. The search expands
-    known-free cells only, so the first unknown cells it meets bound the trip.
+    Nearest by path length, ties to the smallest id. Returns ``(goal, m)`` with the plan in
+    ``queue[:m]`` (its last cell is ``goal``), or ``(-1, 0)`` when no unknown cell can be
+    reached. The plan is the same lexicographically smallest shortest path that
+    :func:`shortest_path` would give: the search marks the cells lying on some shortest path
+    (walking back from the goal over the labels) and walks forward among them.
     """
-    stamp = _next_stamp(mark, ctr)
+    base = _new_base(lab, ctr, h * w)
     head = 0
     tail = 1
     queue[0] = src
-    mark[src] = stamp
-    dist[src] = 0
+    lab[src] = base
     best = -1
-    best_d = 2147483647
+    best_v = 2147483647
+    v = base
     while head < tail:
         i = queue[head]
         head += 1
-        d = dist[i] + 1
-        if d > best_d:
+        v = lab[i] + 1
+        if v > best_v:
             break
         r = i // w
         c = i - r * w
-        for k in range(4):
-            if k == 0:
-                if r == 0:
-                    continue
-                j = i - w
-            elif k == 1:
-                if c == 0:
-                    continue
-                j = i - 1
-            elif k == 2:
-                if c == w - 1:
-                    continue
-                j = i + 1
-            else:
-                if r == h - 1:
-                    continue
-                j = i + w
-            if mark[j] == stamp:
-                continue
-            kj = know[j]
-            if kj == _UNKNOWN:
-                mark[j] = stamp
-                dist[j] = d
-                if d < best_d or (d == best_d and j < best):
-                    best = j
-                    best_d = d
-            elif kj == _FREE:
-                mark[j] = stamp
-                dist[j] = d
-                queue[tail] = j
-                tail += 1
+        if r > 0:
+            j = i - w
+            if lab[j] < base:
+                kj = know[j]
+                if kj == _FREE:
+                    lab[j] = v
+                    queue[tail] = j
+                    tail += 1
+                elif kj == _UNKNOWN:
+                    lab[j] = v
+                    if v < best_v or (v == best_v and j < best):
+                        best = j
+                        best_v = v
+        if c > 0:
+            j = i - 1
+            if lab[j] < base:
+                kj = know[j]
+                if kj == _FREE:
+                    lab[j] = v
+                    queue[tail] = j
+                    tail += 1
+                elif kj == _UNKNOWN:
+                    lab[j] = v
+                    if v < best_v or (v == best_v and j < best):
+                        best = j
+                        best_v = v
+        if c < w - 1:
+            j = i + 1
+            if lab[j] < base:
+                kj = know[j]
+                if kj == _FREE:
+                    lab[j] = v
+                    queue[tail] = j
+                    tail += 1
+                elif kj == _UNKNOWN:
+                    lab[j] = v
+                    if v < best_v or (v == best_v and j < best):
+                        best = j
+                        best_v = v
+        if r < h - 1:
+            j = i + w
+            if lab[j] < base:
+                kj = know[j]
+                if kj == _FREE:
+                    lab[j] = v
+                    queue[tail] = j
+                    tail += 1
+                elif kj == _UNKNOWN:
+                    lab[j] = v
+                    if v < best_v or (v == best_v and j < best):
+                        best = j
+                        best_v = v
     ctr[2] += tail
-    return best
+    ctr[3] = max(ctr[3], v)  # BFS labels never exceed the last level's
+    if best < 0:
+        return -1, 0
+    # mark the cells on some shortest src->best path: negate their labels (-label - 1),
+    # walking back from the goal to cells one label lower
+    length = best_v - base
+    lab[best] = -best_v - 1
+    queue[0] = best
+    head = 0
+    tail = 1
+    while head < tail:
+        i = queue[head]
+        head += 1
+        want = -lab[i] - 2  # label one lower
+        if want <= base:
+            continue  # the next cell down is src itself
+        r = i // w
+        c = i - r * w
+        if r > 0 and lab[i - w] == want:
+            lab[i - w] = -want - 1
+            queue[tail] = i - w
+            tail += 1
+        if c > 0 and lab[i - 1] == want:
+            lab[i - 1] = -want - 1
+            queue[tail] = i - 1
+            tail += 1
+        if c < w - 1 and lab[i + 1] == want:
+            lab[i + 1] = -want - 1
+            queue[tail] = i + 1
+            tail += 1
+        if r < h - 1 and lab[i + w] == want:
+            lab[i + w] = -want - 1
+            queue[tail] = i + w
+            tail += 1
+    # walk forward from src among the marked cells, smallest id first
+    cur = src
+    for s in range(length):
+        want = -(base + s + 1) - 1
+        r = cur // w
+        c = cur - r * w
+        if r > 0 and lab[cur - w] == want:
+            nxt = cur - w
+        elif c > 0 and lab[cur - 1] == want:
+            nxt = cur - 1
+        elif c < w - 1 and lab[cur + 1] == want:
+            nxt = cur + 1
+        else:
+            nxt = cur + w
+        queue[s] = nxt
+        cur = nxt
+    return best, length

@@ -66,13 +66,14 @@ from numpy.typing import NDArray
 from gridcover import knowledge as K
 from gridcover.planners._search import (
     mark_unreachable,
-    nearest_unknown,
+    nearest_unknown_path,
     new_scratch,
     shortest_path,
 )
 from gridcover.sensors import sense_cross
 from gridcover.sim import (
     RUN_BUDGET,
+    RUN_FULL,
     RUN_ILLEGAL,
     RUN_OK,
     STEP_DETOUR,
@@ -81,6 +82,7 @@ from gridcover.sim import (
     STEP_SWEEP,
     RawTrace,
     enter,
+    grow_trace,
     new_trace,
 )
 
@@ -142,6 +144,165 @@ def _plan_blocked(know: NDArray[np.uint8], plan: NDArray[np.int32], frm: int, to
     return False
 
 
+# the resumable state of a run, kept in one small int64 array between calls of _phases
+_N, _CUR, _K, _PREV, _PHASE, _U, _NEED = range(7)
+
+
+@njit(cache=True)
+def _walk(
+    truth: NDArray[np.uint8],
+    know: NDArray[np.uint8],
+    h: int,
+    w: int,
+    path: NDArray[np.int32],
+    kinds: NDArray[np.uint8],
+    st: NDArray[np.int64],
+    plan: NDArray[np.int32],
+    m: int,
+    kind: int,
+    goal: int,
+    budget: int,
+) -> int:
+    """Walk ``plan[:m]`` until its end, a newly sensed obstacle on the rest of it, or (with
+    ``goal >= 0``) until ``goal`` is sensed. Returns a RUN_* status."""
+    n = st[_N]
+    cur = st[_CUR]
+    status = RUN_OK
+    for q in range(m):
+        if budget >= 0 and n - 1 >= budget:
+            status = RUN_BUDGET
+            break
+        n2 = enter(know, w, path, kinds, n, plan[q], kind)
+        if n2 < 0:
+            status = RUN_ILLEGAL
+            break
+        n = n2
+        cur = plan[q]
+        new_unsafe = sense_cross(truth, know, h, w, cur)
+        if goal >= 0 and know[goal] != _UNKNOWN:
+            break
+        if new_unsafe > 0 and _plan_blocked(know, plan, q + 1, m):
+            break  # replan (or skip the target, if it turned out unsafe)
+    st[_N] = n
+    st[_CUR] = cur
+    return status
+
+
+@njit(cache=True)
+def _phases(
+    truth: NDArray[np.uint8],
+    know: NDArray[np.uint8],
+    h: int,
+    w: int,
+    path: NDArray[np.int32],
+    kinds: NDArray[np.uint8],
+    st: NDArray[np.int64],
+    lab: NDArray[np.int32],
+    queue: NDArray[np.int32],
+    ctr: NDArray[np.int64],
+    r0: int,
+    flipv: bool,
+    fliph: bool,
+    nflow: int,
+    sweep_list: bool,
+    budget: int,
+) -> int:
+    """Run from state ``st`` until the end (RUN_OK), a stop, or RUN_FULL (``st[_NEED]``)."""
+    cap = path.shape[0]
+    n_cells = h * w
+    # ---- phase 0: the flow path, with detours (hot: state in locals, saved on leaving)
+    n = st[_N]
+    cur = st[_CUR]
+    k = st[_K]
+    prev = st[_PREV]
+    status = RUN_OK
+    while st[_PHASE] == 0:
+        if k >= nflow:
+            st[_PHASE] = 1
+            break
+        t = _flow_cell(k, h, w, r0, flipv, fliph)
+        kt = know[t]
+        if t == cur:
+            prev = k
+            k += 1
+            continue
+        if kt != _FREE and kt != _UNKNOWN:  # unsafe, outside or proved unreachable
+            k += 1
+            continue
+        if prev == k - 1 and kt == _FREE:  # the next flow cell, next to the agent
+            if budget >= 0 and n - 1 >= budget:
+                status = RUN_BUDGET
+                break
+            if n + 1 > cap:
+                st[_NEED] = n + 1
+                status = RUN_FULL
+                break
+            n2 = enter(know, w, path, kinds, n, t, STEP_FLOW)
+            if n2 < 0:
+                status = RUN_ILLEGAL
+                break
+            n = n2
+            cur = t
+            sense_cross(truth, know, h, w, t)
+            prev = k
+            k += 1
+            continue
+        m = shortest_path(know, h, w, cur, t, lab, queue, ctr)
+        if m < 0:
+            mark_unreachable(know, queue, -m)
+            k += 1
+            continue
+        if n + m > cap:
+            st[_NEED] = n + m
+            status = RUN_FULL
+            break
+        prev = -1
+        st[_N] = n
+        st[_CUR] = cur
+        status = _walk(truth, know, h, w, path, kinds, st, queue, m, STEP_DETOUR, -1, budget)
+        n = st[_N]
+        cur = st[_CUR]
+        if status != RUN_OK:
+            break
+        if cur == t:
+            prev = k
+            k += 1
+    st[_N] = n
+    st[_CUR] = cur
+    st[_K] = k
+    st[_PREV] = prev
+    if status != RUN_OK:
+        return status
+    # ---- phase 1: the unchecked cells, to a fixpoint
+    while st[_PHASE] == 1:
+        cur = st[_CUR]
+        if sweep_list:
+            u = st[_U]
+            while u < n_cells and know[u] != _UNKNOWN:
+                u += 1
+            st[_U] = u
+            if u == n_cells:
+                st[_PHASE] = 2
+                break
+            goal = u
+            m = shortest_path(know, h, w, cur, goal, lab, queue, ctr)
+            if m < 0:
+                mark_unreachable(know, queue, -m)
+                continue
+        else:
+            goal, m = nearest_unknown_path(know, h, w, cur, lab, queue, ctr)
+            if goal < 0:
+                st[_PHASE] = 2
+                break
+        if st[_N] + m > cap:
+            st[_NEED] = st[_N] + m
+            return RUN_FULL
+        status = _walk(truth, know, h, w, path, kinds, st, queue, m, STEP_SWEEP, goal, budget)
+        if status != RUN_OK:
+            return status
+    return RUN_OK
+
+
 @njit(cache=True)
 def _tracc_kernel(
     truth: NDArray[np.uint8],
@@ -154,101 +315,26 @@ def _tracc_kernel(
     nflow: int,
     sweep_list: bool,
     budget: int,
+    capacity: int,
 ) -> tuple[NDArray[np.int32], NDArray[np.uint8], int, int, NDArray[np.int64]]:
     n_cells = h * w
     know = np.zeros(n_cells, np.uint8)
-    mark, dist, queue, ctr = new_scratch(n_cells)
-    path, kinds = new_trace(n_cells // 2 + 16)
+    lab, queue, ctr = new_scratch(n_cells)
+    path, kinds = new_trace(capacity)
     path[0] = start
     kinds[0] = STEP_START
-    n = 1
     sense_cross(truth, know, h, w, start)
-    status = RUN_OK
-    cur = start
-    prev_flow = -1  # index of the flow cell the agent stands on, or -1
-    k = 0
-    # ---- phase 1: the flow path, with detours
-    while k < nflow and status == RUN_OK:
-        t = _flow_cell(k, h, w, r0, flipv, fliph)
-        if t == cur:
-            prev_flow = k
-            k += 1
-            continue
-        kt = know[t]
-        if kt != _FREE and kt != _UNKNOWN:  # unsafe, outside or proved unreachable
-            k += 1
-            continue
-        d = t - cur
-        adjacent = d == w or d == -w or (d == 1 and t % w != 0) or (d == -1 and cur % w != 0)
-        if adjacent and kt == _FREE:
-            if budget >= 0 and n - 1 >= budget:
-                status = RUN_BUDGET
-                break
-            kind = STEP_FLOW if prev_flow == k - 1 else STEP_DETOUR
-            path, kinds, n = enter(know, w, path, kinds, n, t, kind)
-            if n < 0:
-                status = RUN_ILLEGAL
-                break
-            cur = t
-            sense_cross(truth, know, h, w, cur)
-            prev_flow = k
-            k += 1
-            continue
-        plan, m = shortest_path(know, h, w, cur, t, mark, dist, queue, ctr)
-        if m < 0:
-            mark_unreachable(know, queue, -m)
-            k += 1
-            continue
-        prev_flow = -1
-        for q in range(m):
-            if budget >= 0 and n - 1 >= budget:
-                status = RUN_BUDGET
-                break
-            path, kinds, n = enter(know, w, path, kinds, n, plan[q], STEP_DETOUR)
-            if n < 0:
-                status = RUN_ILLEGAL
-                break
-            cur = plan[q]
-            if sense_cross(truth, know, h, w, cur) > 0 and _plan_blocked(know, plan, q + 1, m):
-                break  # replan (or skip t, if t itself turned out unsafe)
-        if cur == t:
-            prev_flow = k
-            k += 1
-    # ---- phase 2: the unchecked cells, to a fixpoint
-    if status == RUN_OK:
-        u = 0
-        while True:
-            if sweep_list:
-                while u < n_cells and know[u] != _UNKNOWN:
-                    u += 1
-                if u == n_cells:
-                    break
-                goal = u
-            else:
-                goal = nearest_unknown(know, h, w, cur, mark, dist, queue, ctr)
-                if goal < 0:
-                    break
-            plan, m = shortest_path(know, h, w, cur, goal, mark, dist, queue, ctr)
-            if m < 0:
-                mark_unreachable(know, queue, -m)
-                continue
-            for q in range(m):
-                if budget >= 0 and n - 1 >= budget:
-                    status = RUN_BUDGET
-                    break
-                path, kinds, n = enter(know, w, path, kinds, n, plan[q], STEP_SWEEP)
-                if n < 0:
-                    status = RUN_ILLEGAL
-                    break
-                cur = plan[q]
-                new_unsafe = sense_cross(truth, know, h, w, cur)
-                if know[goal] != _UNKNOWN:
-                    break
-                if new_unsafe > 0 and _plan_blocked(know, plan, q + 1, m):
-                    break
-            if status != RUN_OK:
-                break
-    return path[:n].copy(), kinds[:n].copy(), status, int(ctr[1]), ctr
+    st = np.zeros(7, np.int64)
+    st[_N] = 1
+    st[_CUR] = start
+    st[_PREV] = -1  # index of the flow cell the agent stands on, or -1
+    while True:
+        status = _phases(truth, know, h, w, path, kinds, st, lab, queue, ctr,
+                         r0, flipv, fliph, nflow, sweep_list, budget)
+        if status != RUN_FULL:
+            break
+        path, kinds = grow_trace(path, kinds, st[_N], st[_NEED])
+    return path, kinds, int(st[_N]), status, ctr
 
 
 def run(
@@ -256,7 +342,9 @@ def run(
 ) -> RawTrace:
     """Run TRACC; ``truth`` is only handed to the simulator's sensor."""
     r0, _, flipv, fliph, nflow = flow_layout(h, w, divmod(start, w))
-    path, kinds, status, searches, ctr = _tracc_kernel(
-        truth, h, w, start, r0, flipv, fliph, nflow, params["sweep"] == "list", budget
+    path, kinds, n, status, ctr = _tracc_kernel(
+        truth, h, w, start, r0, flipv, fliph, nflow, params["sweep"] == "list", budget,
+        nflow + nflow // 4 + 16,
     )
-    return RawTrace(path, kinds, status, {"searches": searches, "labelled": int(ctr[2])})
+    stats = {"searches": int(ctr[1]), "labelled": int(ctr[2])}
+    return RawTrace(path[:n], kinds[:n], status, stats)
