@@ -84,7 +84,7 @@ def _walk_down(
 
 
 @njit(cache=True)
-def shortest_path(
+def _bfs_path(
     know: NDArray[np.uint8],
     h: int,
     w: int,
@@ -94,10 +94,10 @@ def shortest_path(
     queue: NDArray[np.int32],
     ctr: NDArray[np.int64],
 ) -> int:
-    """Shortest passable path from ``src`` to ``dst`` (flat indices).
+    """:func:`shortest_path` by plain breadth-first search (the reference, and the fallback).
 
-    A breadth-first search backwards from ``dst`` that stops as soon as it labels ``src``,
-    then a walk forwards from ``src`` taking the smallest-id neighbour one step closer.
+    A search backwards from ``dst`` that stops as soon as it labels ``src``, then a walk
+    forwards from ``src`` taking the smallest-id neighbour one step closer.
 
     Returns ``m``. On success the plan — the cells after ``src`` up to and including
     ``dst`` — is ``queue[:m]``. ``m == 0`` means ``dst`` is ``src`` or not passable. If
@@ -170,6 +170,171 @@ def shortest_path(
     length = lab[src] - base
     _walk_down(h, w, src, lab, queue, length)
     return length
+
+
+@njit(cache=True, inline="always")
+def _manhattan(i: int, w: int, sr: int, sc: int) -> int:
+    r = i // w
+    c = i - r * w
+    return abs(r - sr) + abs(c - sc)
+
+
+@njit(cache=True)
+def shortest_path(
+    know: NDArray[np.uint8],
+    h: int,
+    w: int,
+    src: int,
+    dst: int,
+    lab: NDArray[np.int32],
+    queue: NDArray[np.int32],
+    ctr: NDArray[np.int64],
+) -> int:
+    """Shortest passable path from ``src`` to ``dst`` (flat indices), lexicographic ties.
+
+    An A* search backwards from ``dst`` toward ``src`` with the Manhattan distance as its
+    (consistent) heuristic. Every move changes ``f = g + h`` by 0 or 2, so the open list is
+    two buckets, kept as stacks at the two ends of ``queue``. The search goes on until every
+    cell with ``f`` at most the optimum is expanded: then every cell on every shortest path
+    carries its exact distance to ``dst``, and the walk forwards from ``src`` (smallest-id
+    neighbour one step closer) gives exactly the path :func:`_bfs_path` gives, while
+    labelling only the cells near the shortest paths instead of a whole disc.
+
+    Returns ``m``. On success the plan — the cells after ``src`` up to and including
+    ``dst`` — is ``queue[:m]``. ``m == 0`` means ``dst`` is ``src`` or not passable. If
+    ``dst`` cannot be reached ``m`` is ``-k``: the ``k`` cells of ``dst``'s passable region
+    are in ``queue[:k]`` (so the caller can mark them unreachable).
+    """
+    if src == dst or not _passable(know, dst):
+        return 0
+    n_cells = h * w
+    base = _new_base(lab, ctr, n_cells)
+    sr = src // w
+    sc = src - sr * w
+    # stack 0 grows up from queue[0], stack 1 grows down from queue[n_cells - 1]
+    top0 = 0
+    top1 = n_cells - 1
+    cur_stack = 0
+    f_cur = _manhattan(dst, w, sr, sc)
+    lab[dst] = base
+    queue[0] = dst
+    top0 = 1
+    best = 2147483647  # g of src once labelled
+    gmax = 0
+    labelled = 1
+    while True:
+        if cur_stack == 0:
+            empty = top0 == 0
+        else:
+            empty = top1 == n_cells - 1
+        if empty:
+            other_empty = (top1 == n_cells - 1) if cur_stack == 0 else (top0 == 0)
+            if other_empty:
+                break
+            f_cur += 2
+            cur_stack = 1 - cur_stack
+            if f_cur > best:
+                break
+            continue
+        if cur_stack == 0:
+            top0 -= 1
+            i = queue[top0]
+        else:
+            top1 += 1
+            i = queue[top1]
+        g = lab[i] - base
+        r = i // w
+        c = i - r * w
+        if g + abs(r - sr) + abs(c - sc) != f_cur:
+            continue  # stale: relabelled with a smaller g since it was pushed
+        ng = g + 1
+        for k in range(4):
+            if k == 0:
+                if r == 0:
+                    continue
+                j = i - w
+                hj = abs(r - 1 - sr) + abs(c - sc)
+            elif k == 1:
+                if c == 0:
+                    continue
+                j = i - 1
+                hj = abs(r - sr) + abs(c - 1 - sc)
+            elif k == 2:
+                if c == w - 1:
+                    continue
+                j = i + 1
+                hj = abs(r - sr) + abs(c + 1 - sc)
+            else:
+                if r == h - 1:
+                    continue
+                j = i + w
+                hj = abs(r + 1 - sr) + abs(c - sc)
+            if j == src:
+                if ng < best:
+                    best = ng
+                    lab[j] = base + ng
+                continue
+            if not _passable(know, j):
+                continue
+            lj = lab[j]
+            if lj >= base and lj - base <= ng:
+                continue
+            if lj < base:
+                labelled += 1
+            lab[j] = base + ng
+            if ng > gmax:
+                gmax = ng
+            if top0 > top1:
+                # the two stacks met (only if many cells are relabelled): redo by plain BFS
+                ctr[3] = max(ctr[3], base + max(gmax, best if best < 2147483647 else 0))
+                return _bfs_path(know, h, w, src, dst, lab, queue, ctr)
+            if ng + hj == f_cur:
+                if cur_stack == 0:
+                    queue[top0] = j
+                    top0 += 1
+                else:
+                    queue[top1] = j
+                    top1 -= 1
+            else:  # f = f_cur + 2
+                if cur_stack == 0:
+                    queue[top1] = j
+                    top1 -= 1
+                else:
+                    queue[top0] = j
+                    top0 += 1
+    ctr[2] += labelled
+    if best == 2147483647:
+        ctr[3] = max(ctr[3], base + gmax)
+        # collect dst's region (every cell this search labelled) for the caller
+        tail = 1
+        head = 0
+        queue[0] = dst
+        lab[dst] = -lab[dst] - 1
+        while head < tail:
+            i = queue[head]
+            head += 1
+            r = i // w
+            c = i - r * w
+            if r > 0 and lab[i - w] >= base:
+                lab[i - w] = -lab[i - w] - 1
+                queue[tail] = i - w
+                tail += 1
+            if c > 0 and lab[i - 1] >= base:
+                lab[i - 1] = -lab[i - 1] - 1
+                queue[tail] = i - 1
+                tail += 1
+            if c < w - 1 and lab[i + 1] >= base:
+                lab[i + 1] = -lab[i + 1] - 1
+                queue[tail] = i + 1
+                tail += 1
+            if r < h - 1 and lab[i + w] >= base:
+                lab[i + w] = -lab[i + w] - 1
+                queue[tail] = i + w
+                tail += 1
+        return -tail
+    ctr[3] = max(ctr[3], base + max(gmax, best))
+    _walk_down(h, w, src, lab, queue, best)
+    return best
 
 
 @njit(cache=True)
