@@ -5,7 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from gridcover import OUTSIDE
-from gridcover.metrics import compute_metrics, sensable_mask
+from gridcover.metrics import sensable_mask, summarise
+
+
+def compute_metrics(truth, start, path, seconds):
+    return summarise(truth, start, path, seconds).metrics
 
 
 def flat(cells, w):

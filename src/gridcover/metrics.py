@@ -1,7 +1,7 @@
-"""Metrics of a coverage run, computed from the path and the ground truth.
+"""Metrics of a coverage run, and what it found, computed from the path and the ground truth.
 
-All of them are computed in one compiled pass or two, with at most a byte of scratch per
-cell, so they scale with the grid like the run itself.
+:func:`summarise` does it in a few compiled passes with one byte of flags per cell (plus a
+BFS queue for the start's component), so it scales with the grid like the run itself.
 
 * ``moves`` — steps taken (path cells − 1).
 * ``turns`` — changes of heading between consecutive moves (a U-turn counts once).
@@ -10,6 +10,7 @@ cell, so they scale with the grid like the run itself.
 * ``sensable`` — cells inside the area in the footprint of the start's 4-connected free
   component: everything an agent could sense from where it can go.
 * ``coverage`` — sensed ∩ sensable ÷ sensable.
+* ``visit_coverage`` — visited ÷ free cells of the start's component.
 * ``flow_redundancy`` — the paper's Rr: the share of sensed cells lying in the footprint of
   two or more *lanes*, a lane being a maximal run of two or more path cells moving
   horizontally in one direction. See ``docs/metrics.md`` for why this reading of
@@ -19,63 +20,67 @@ cell, so they scale with the grid like the run itself.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from gridcover.grid import OUTSIDE
+from gridcover.grid import OBSTACLE, OUTSIDE
 
-__all__ = ["compute_metrics", "footprint_mask", "sensable_mask"]
+__all__ = ["Summary", "footprint_mask", "sensable_mask", "summarise"]
 
-_OUTSIDE = OUTSIDE
+_OBST = OBSTACLE
+_OUT = OUTSIDE
+_SENSED = 1
+_VISITED = 2
+_LANE1 = 4
+_LANE2 = 8
+_COMP = 16
 
 
 @njit(cache=True)
-def _footprint(path: NDArray[np.int32], h: int, w: int, mask: NDArray[np.uint8]) -> None:
+def _footprint(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8], bit: int) -> None:
     for q in range(path.shape[0]):
         i = path[q]
         r = i // w
         c = i - r * w
-        mask[i] = 1
+        fl[i] |= bit
         if r > 0:
-            mask[i - w] = 1
+            fl[i - w] |= bit
         if c > 0:
-            mask[i - 1] = 1
+            fl[i - 1] |= bit
         if c < w - 1:
-            mask[i + 1] = 1
+            fl[i + 1] |= bit
         if r < h - 1:
-            mask[i + w] = 1
+            fl[i + w] |= bit
+
+
+@njit(cache=True, inline="always")
+def _lane_bump(fl: NDArray[np.uint8], i: int) -> None:
+    if fl[i] & _LANE1:
+        fl[i] |= _LANE2
+    else:
+        fl[i] |= _LANE1
 
 
 @njit(cache=True)
-def _bump(cnt: NDArray[np.uint8], i: int) -> None:
-    if cnt[i] < 2:
-        cnt[i] += 1
-
-
-@njit(cache=True)
-def _path_stats(
-    path: NDArray[np.int32], h: int, w: int, truth: NDArray[np.uint8], comp: NDArray[np.uint8]
-) -> tuple[int, int, int, int, int, int]:
-    """``(turns, visited, sensed, sensed_in_sensable, redundant, sensable)``."""
+def _path_pass(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8]) -> tuple[int, int]:
+    """Flags visited/sensed/lane bits; returns ``(turns, visited)``."""
     n = path.shape[0]
-    n_cells = h * w
-    scratch = np.zeros(n_cells, np.uint8)
-    # visited
     visited = 0
     for q in range(n):
-        if scratch[path[q]] == 0:
-            scratch[path[q]] = 1
+        i = path[q]
+        if fl[i] & _VISITED == 0:
+            fl[i] |= _VISITED
             visited += 1
-    # turns
+    _footprint(path, h, w, fl, _SENSED)
     turns = 0
     for q in range(2, n):
         if path[q] - path[q - 1] != path[q - 1] - path[q - 2]:
             turns += 1
     # lanes: maximal runs of horizontal moves in one direction (>= 2 cells)
-    scratch[:] = 0
     q = 0
     while q < n - 1:
         d = path[q + 1] - path[q]
@@ -91,59 +96,27 @@ def _path_stats(
         c_lo = lo - r * w
         c_hi = hi - r * w
         for i in range(lo, hi + 1):
-            _bump(scratch, i)
+            _lane_bump(fl, i)
             if r > 0:
-                _bump(scratch, i - w)
+                _lane_bump(fl, i - w)
             if r < h - 1:
-                _bump(scratch, i + w)
+                _lane_bump(fl, i + w)
         if c_lo > 0:
-            _bump(scratch, lo - 1)
+            _lane_bump(fl, lo - 1)
         if c_hi < w - 1:
-            _bump(scratch, hi + 1)
+            _lane_bump(fl, hi + 1)
         q = e
-    redundant = 0
-    for i in range(n_cells):
-        if scratch[i] >= 2 and truth[i] != _OUTSIDE:
-            redundant += 1
-    # sensed, and sensed within the sensable set
-    scratch[:] = 0
-    _footprint(path, h, w, scratch)
-    sensed = 0
-    covered = 0
-    sensable = 0
-    for i in range(n_cells):
-        if truth[i] == _OUTSIDE:
-            continue
-        if scratch[i]:
-            sensed += 1
-        # sensable: in the footprint of the start's free component
-        r = i // w
-        c = i - r * w
-        s = comp[i] == 1
-        if not s and r > 0 and comp[i - w] == 1:
-            s = True
-        if not s and c > 0 and comp[i - 1] == 1:
-            s = True
-        if not s and c < w - 1 and comp[i + 1] == 1:
-            s = True
-        if not s and r < h - 1 and comp[i + w] == 1:
-            s = True
-        if s:
-            sensable += 1
-            if scratch[i]:
-                covered += 1
-    return turns, visited, sensed, covered, redundant, sensable
+    return turns, visited
 
 
 @njit(cache=True)
-def _component(truth: NDArray[np.uint8], h: int, w: int, start: int) -> NDArray[np.uint8]:
-    """1 on the 4-connected free component of ``start`` (truth code 0 = free)."""
-    comp = np.zeros(h * w, np.uint8)
+def _component(truth: NDArray[np.uint8], h: int, w: int, start: int, fl: NDArray[np.uint8]) -> int:
+    """Flag the 4-connected free component of ``start``; return its size."""
     if truth[start] != 0:
-        return comp
+        return 0
     queue = np.empty(h * w, np.int32)
     queue[0] = start
-    comp[start] = 1
+    fl[start] |= _COMP
     head = 0
     tail = 1
     while head < tail:
@@ -151,55 +124,138 @@ def _component(truth: NDArray[np.uint8], h: int, w: int, start: int) -> NDArray[
         head += 1
         r = i // w
         c = i - r * w
-        if r > 0 and comp[i - w] == 0 and truth[i - w] == 0:
-            comp[i - w] = 1
+        if r > 0 and fl[i - w] & _COMP == 0 and truth[i - w] == 0:
+            fl[i - w] |= _COMP
             queue[tail] = i - w
             tail += 1
-        if c > 0 and comp[i - 1] == 0 and truth[i - 1] == 0:
-            comp[i - 1] = 1
+        if c > 0 and fl[i - 1] & _COMP == 0 and truth[i - 1] == 0:
+            fl[i - 1] |= _COMP
             queue[tail] = i - 1
             tail += 1
-        if c < w - 1 and comp[i + 1] == 0 and truth[i + 1] == 0:
-            comp[i + 1] = 1
+        if c < w - 1 and fl[i + 1] & _COMP == 0 and truth[i + 1] == 0:
+            fl[i + 1] |= _COMP
             queue[tail] = i + 1
             tail += 1
-        if r < h - 1 and comp[i + w] == 0 and truth[i + w] == 0:
-            comp[i + w] = 1
+        if r < h - 1 and fl[i + w] & _COMP == 0 and truth[i + w] == 0:
+            fl[i + w] |= _COMP
             queue[tail] = i + w
             tail += 1
-    return comp
+    return tail
 
 
-def footprint_mask(flat_path: NDArray[np.int32], shape: tuple[int, int]) -> NDArray[np.bool_]:
-    """Boolean ``shape`` mask of the cells sensed from ``flat_path`` (cross sensor)."""
-    h, w = shape
-    m = np.zeros(h * w, np.uint8)
-    _footprint(np.ascontiguousarray(flat_path, dtype=np.int32), h, w, m)
-    return m.reshape(h, w).view(np.bool_)
+@njit(cache=True, inline="always")
+def _is_blocked(
+    truth: NDArray[np.uint8], fl: NDArray[np.uint8], h: int, w: int, r: int, c: int
+) -> bool:
+    """An unsensed cell whose every in-grid neighbour is a sensed unsafe cell."""
+    i = r * w + c
+    if r > 0 and not (fl[i - w] & _SENSED and truth[i - w] != 0):
+        return False
+    if c > 0 and not (fl[i - 1] & _SENSED and truth[i - 1] != 0):
+        return False
+    if c < w - 1 and not (fl[i + 1] & _SENSED and truth[i + 1] != 0):
+        return False
+    return not (r < h - 1 and not (fl[i + w] & _SENSED and truth[i + w] != 0))
 
 
-def sensable_mask(truth: NDArray[np.uint8], start: tuple[int, int]) -> NDArray[np.bool_]:
-    """Cells inside the area in the footprint of ``start``'s free component."""
-    h, w = truth.shape
-    flat = np.ascontiguousarray(truth).reshape(-1)
-    comp = _component(flat, h, w, start[0] * w + start[1])
-    fp = footprint_mask(np.flatnonzero(comp).astype(np.int32), (h, w))
-    out: NDArray[np.bool_] = fp & (truth != OUTSIDE)
-    return out
+@njit(cache=True)
+def _cell_pass(
+    truth: NDArray[np.uint8], h: int, w: int, fl: NDArray[np.uint8]
+) -> tuple[int, int, int, int, int, int, int]:
+    """``(sensed, sensable, covered, redundant, found, unsensed, blocked)`` counts."""
+    sensed = sensable = covered = redundant = found = unsensed = blocked = 0
+    for r in range(h):
+        for c in range(w):
+            i = r * w + c
+            t = truth[i]
+            if t == _OUT:
+                continue
+            f = fl[i]
+            s = f & _SENSED
+            if s:
+                sensed += 1
+                if t == _OBST:
+                    found += 1
+            else:
+                unsensed += 1
+                if _is_blocked(truth, fl, h, w, r, c):
+                    blocked += 1
+            if f & _LANE2:
+                redundant += 1
+            near = (
+                f & _COMP
+                or (r > 0 and fl[i - w] & _COMP)
+                or (c > 0 and fl[i - 1] & _COMP)
+                or (c < w - 1 and fl[i + 1] & _COMP)
+                or (r < h - 1 and fl[i + w] & _COMP)
+            )
+            if near:
+                sensable += 1
+                if s:
+                    covered += 1
+    return sensed, sensable, covered, redundant, found, unsensed, blocked
 
 
-def compute_metrics(
+@njit(cache=True)
+def _extract(
+    truth: NDArray[np.uint8],
+    h: int,
+    w: int,
+    fl: NDArray[np.uint8],
+    found: int,
+    unsensed: int,
+    blocked: int,
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    fo = np.empty((found, 2), np.int64)
+    un = np.empty((unsensed, 2), np.int64)
+    bl = np.empty((blocked, 2), np.int64)
+    a = b = k = 0
+    for r in range(h):
+        for c in range(w):
+            i = r * w + c
+            t = truth[i]
+            if t == _OUT:
+                continue
+            if fl[i] & _SENSED:
+                if t == _OBST:
+                    fo[a, 0] = r
+                    fo[a, 1] = c
+                    a += 1
+            else:
+                un[b, 0] = r
+                un[b, 1] = c
+                b += 1
+                if _is_blocked(truth, fl, h, w, r, c):
+                    bl[k, 0] = r
+                    bl[k, 1] = c
+                    k += 1
+    return fo, un, bl
+
+
+@dataclass(frozen=True)
+class Summary:
+    """What :func:`summarise` computes: the metrics dict and the cells found."""
+
+    metrics: dict[str, Any]
+    obstacles_found: NDArray[np.int64]
+    unsensed: NDArray[np.int64]
+    blocked: NDArray[np.int64]
+
+
+def summarise(
     truth: NDArray[np.uint8], start: tuple[int, int], flat_path: NDArray[np.int32], seconds: float
-) -> dict[str, Any]:
-    """The metrics dict of a run (see the module docstring for each key)."""
+) -> Summary:
+    """Metrics (see the module docstring) and the obstacles found, unsensed and blocked cells."""
     h, w = truth.shape
-    flat_truth = np.ascontiguousarray(truth).reshape(-1)
+    t = np.ascontiguousarray(truth).reshape(-1)
     path = np.ascontiguousarray(flat_path, dtype=np.int32)
-    comp = _component(flat_truth, h, w, start[0] * w + start[1])
-    turns, visited, sensed, covered, redundant, sensable = _path_stats(path, h, w, flat_truth, comp)
+    fl = np.zeros(h * w, np.uint8)
+    turns, visited = _path_pass(path, h, w, fl)
+    comp = _component(t, h, w, start[0] * w + start[1], fl)
+    sensed, sensable, covered, redundant, found, unsensed, blocked = _cell_pass(t, h, w, fl)
+    fo, un, bl = _extract(t, h, w, fl, found, unsensed, blocked)
     n = int(path.shape[0])
-    free_in_comp = int(np.count_nonzero(comp))
-    return {
+    metrics = {
         "moves": n - 1,
         "turns": int(turns),
         "visited": int(visited),
@@ -207,7 +263,26 @@ def compute_metrics(
         "sensed": int(sensed),
         "sensable": int(sensable),
         "coverage": covered / sensable if sensable else 1.0,
-        "visit_coverage": visited / free_in_comp if free_in_comp else 1.0,
+        "visit_coverage": visited / comp if comp else 1.0,
         "flow_redundancy": redundant / sensed if sensed else 0.0,
         "seconds": float(seconds),
     }
+    return Summary(metrics, fo, un, bl)
+
+
+def footprint_mask(flat_path: NDArray[np.int32], shape: tuple[int, int]) -> NDArray[np.bool_]:
+    """Boolean ``shape`` mask of the cells sensed from ``flat_path`` (cross sensor)."""
+    h, w = shape
+    m = np.zeros(h * w, np.uint8)
+    _footprint(np.ascontiguousarray(flat_path, dtype=np.int32), h, w, m, 1)
+    return m.reshape(h, w).view(np.bool_)
+
+
+def sensable_mask(truth: NDArray[np.uint8], start: tuple[int, int]) -> NDArray[np.bool_]:
+    """Cells inside the area in the footprint of ``start``'s free component."""
+    h, w = truth.shape
+    fl = np.zeros(h * w, np.uint8)
+    _component(np.ascontiguousarray(truth).reshape(-1), h, w, start[0] * w + start[1], fl)
+    comp = np.flatnonzero(fl & _COMP).astype(np.int32)
+    out: NDArray[np.bool_] = footprint_mask(comp, (h, w)) & (truth != OUTSIDE)
+    return out

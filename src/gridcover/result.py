@@ -20,8 +20,8 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gridcover.grid import OBSTACLE, OUTSIDE, Cell, Grid
-from gridcover.metrics import compute_metrics, footprint_mask
+from gridcover.grid import Cell, Grid
+from gridcover.metrics import summarise
 from gridcover.sim import RUN_BUDGET, RUN_ILLEGAL, RawTrace
 
 __all__ = ["SCHEMA", "STATUSES", "CoverageResult", "build_result"]
@@ -114,22 +114,6 @@ class CoverageResult:
             dest.write("\n")
 
 
-def _cells(mask: NDArray[np.bool_]) -> NDArray[np.int64]:
-    return np.argwhere(mask).astype(np.int64).reshape(-1, 2)
-
-
-def _blocked(
-    unsensed: NDArray[np.bool_], truth: NDArray[np.uint8], sensed: NDArray[np.bool_]
-) -> NDArray[np.bool_]:
-    """Unsensed cells whose every in-grid neighbour is a sensed obstacle or outside cell."""
-    unsafe = sensed & (truth != 0)
-    pad = np.pad(unsafe, 1, constant_values=True)
-    out: NDArray[np.bool_] = (
-        unsensed & pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:]
-    )
-    return out
-
-
 def build_result(
     grid: Grid,
     start: Cell,
@@ -139,15 +123,12 @@ def build_result(
     seconds: float,
 ) -> CoverageResult:
     """Turn a planner's raw trace into a :class:`CoverageResult` (the simulator's side)."""
-    h, w = grid.shape
+    w = grid.width
     flat = np.ascontiguousarray(raw.path, dtype=np.int32)
     path = np.empty((flat.shape[0], 2), np.int32)
     np.divmod(flat, w, out=(path[:, 0], path[:, 1]))
-    truth = grid.cells
-    metrics = compute_metrics(truth, start, flat, seconds)
-    sensed = footprint_mask(flat, (h, w))
-    inside = truth != OUTSIDE
-    unsensed = inside & ~sensed
+    summary = summarise(grid.cells, start, flat, seconds)
+    metrics = summary.metrics
     if raw.status == RUN_BUDGET:
         status = "budget_exhausted"
     elif raw.status == RUN_ILLEGAL:
@@ -161,9 +142,9 @@ def build_result(
         start=start,
         path=path,
         step_kinds=np.ascontiguousarray(raw.kinds, dtype=np.uint8),
-        obstacles_found=_cells(sensed & (truth == OBSTACLE)),
-        unsensed=_cells(unsensed),
-        blocked=_cells(_blocked(unsensed, truth, sensed)),
+        obstacles_found=summary.obstacles_found,
+        unsensed=summary.unsensed,
+        blocked=summary.blocked,
         status=status,
         metrics=metrics,
         stats=dict(raw.extras),

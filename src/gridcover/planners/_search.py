@@ -167,7 +167,7 @@ def _bfs_path(
     ctr[3] = max(ctr[3], v)  # BFS labels never exceed the last level's
     if not found:
         return -tail
-    length = lab[src] - base
+    length = int(lab[src] - base)
     _walk_down(h, w, src, lab, queue, length)
     return length
 
@@ -223,10 +223,7 @@ def shortest_path(
     gmax = 0
     labelled = 1
     while True:
-        if cur_stack == 0:
-            empty = top0 == 0
-        else:
-            empty = top1 == n_cells - 1
+        empty = top0 == 0 if cur_stack == 0 else top1 == n_cells - 1
         if empty:
             other_empty = (top1 == n_cells - 1) if cur_stack == 0 else (top0 == 0)
             if other_empty:

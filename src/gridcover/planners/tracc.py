@@ -329,8 +329,24 @@ def _tracc_kernel(
     st[_CUR] = start
     st[_PREV] = -1  # index of the flow cell the agent stands on, or -1
     while True:
-        status = _phases(truth, know, h, w, path, kinds, st, lab, queue, ctr,
-                         r0, flipv, fliph, nflow, sweep_list, budget)
+        status = _phases(
+            truth,
+            know,
+            h,
+            w,
+            path,
+            kinds,
+            st,
+            lab,
+            queue,
+            ctr,
+            r0,
+            flipv,
+            fliph,
+            nflow,
+            sweep_list,
+            budget,
+        )
         if status != RUN_FULL:
             break
         path, kinds = grow_trace(path, kinds, st[_N], st[_NEED])
@@ -343,7 +359,16 @@ def run(
     """Run TRACC; ``truth`` is only handed to the simulator's sensor."""
     r0, _, flipv, fliph, nflow = flow_layout(h, w, divmod(start, w))
     path, kinds, n, status, ctr = _tracc_kernel(
-        truth, h, w, start, r0, flipv, fliph, nflow, params["sweep"] == "list", budget,
+        truth,
+        h,
+        w,
+        start,
+        r0,
+        flipv,
+        fliph,
+        nflow,
+        params["sweep"] == "list",
+        budget,
         nflow + nflow // 4 + 16,
     )
     stats = {"searches": int(ctr[1]), "labelled": int(ctr[2])}
