@@ -18,7 +18,8 @@ def knowledge(draw):
     p = draw(st.sampled_from([0.0, 0.2, 0.35, 0.5]))
     know = rng.choice(
         np.array([K.UNKNOWN, K.FREE, K.OBSTACLE, K.OUTSIDE], np.uint8),
-        size=h * w, p=[0.4 * (1 - p), 0.6 * (1 - p), p * 0.8, p * 0.2],
+        size=h * w,
+        p=[0.4 * (1 - p), 0.6 * (1 - p), p * 0.8, p * 0.2],
     )
     src = draw(st.integers(0, h * w - 1))
     dst = draw(st.integers(0, h * w - 1))

@@ -67,46 +67,82 @@ def _lane_bump(fl: NDArray[np.uint8], i: int) -> None:
 
 @njit(cache=True)
 def _path_pass(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8]) -> tuple[int, int]:
-    """Flags visited/sensed/lane bits; returns ``(turns, visited)``."""
+    """Flags visited/sensed/lane bits; returns ``(turns, visited)``.
+
+    One pass; the row and column are carried along (a step changes them by one), so there
+    is no division per step. Steps that are not to a 4-neighbour (which the verifier would
+    reject) are handled by recomputing the row and column.
+    """
     n = path.shape[0]
     visited = 0
+    turns = 0
+    i = path[0]
+    r = i // w
+    c = i - r * w
+    prev_d = 0
+    prev_horizontal = False
+    horizontal = False
+    run_start = 0  # index where the current horizontal run started
     for q in range(n):
         i = path[q]
-        if fl[i] & _VISITED == 0:
-            fl[i] |= _VISITED
+        if q > 0:
+            d = i - path[q - 1]
+            if d == w:  # vertical first: on a one-column grid d == w == 1
+                r += 1
+            elif d == -w:
+                r -= 1
+            elif d == 1:
+                c += 1
+            elif d == -1:
+                c -= 1
+            else:
+                r = i // w
+                c = i - r * w
+            if q > 1 and d != prev_d:
+                turns += 1
+            horizontal = w > 1 and (d == 1 or d == -1)
+            # a horizontal run in one direction ends where the direction changes
+            if d != prev_d or not horizontal:
+                if q - 1 > run_start and prev_horizontal:
+                    _lane(path, run_start, q - 1, h, w, fl)
+                run_start = q - 1
+            prev_d = d
+            prev_horizontal = horizontal
+        f = fl[i]
+        if f & _VISITED == 0:
+            fl[i] = f | _VISITED | _SENSED
             visited += 1
-    _footprint(path, h, w, fl, _SENSED)
-    turns = 0
-    for q in range(2, n):
-        if path[q] - path[q - 1] != path[q - 1] - path[q - 2]:
-            turns += 1
-    # lanes: maximal runs of horizontal moves in one direction (>= 2 cells)
-    q = 0
-    while q < n - 1:
-        d = path[q + 1] - path[q]
-        if d != 1 and d != -1:
-            q += 1
-            continue
-        e = q + 1
-        while e < n - 1 and path[e + 1] - path[e] == d:
-            e += 1
-        lo = min(path[q], path[e])
-        hi = max(path[q], path[e])
-        r = lo // w
-        c_lo = lo - r * w
-        c_hi = hi - r * w
-        for i in range(lo, hi + 1):
-            _lane_bump(fl, i)
             if r > 0:
-                _lane_bump(fl, i - w)
+                fl[i - w] |= _SENSED
+            if c > 0:
+                fl[i - 1] |= _SENSED
+            if c < w - 1:
+                fl[i + 1] |= _SENSED
             if r < h - 1:
-                _lane_bump(fl, i + w)
-        if c_lo > 0:
-            _lane_bump(fl, lo - 1)
-        if c_hi < w - 1:
-            _lane_bump(fl, hi + 1)
-        q = e
+                fl[i + w] |= _SENSED
+    if n - 1 > run_start and prev_horizontal:
+        _lane(path, run_start, n - 1, h, w, fl)
     return turns, visited
+
+
+@njit(cache=True)
+def _lane(path: NDArray[np.int32], q0: int, q1: int, h: int, w: int, fl: NDArray[np.uint8]) -> None:
+    """Count the footprint of the lane ``path[q0..q1]`` (a horizontal run) once per cell."""
+    lo = min(path[q0], path[q1])
+    hi = max(path[q0], path[q1])
+    r = lo // w
+    c_lo = lo - r * w
+    c_hi = hi - r * w
+    for i in range(lo, hi + 1):
+        _lane_bump(fl, i)
+        if r > 0:
+            _lane_bump(fl, i - w)
+        if r < h - 1:
+            _lane_bump(fl, i + w)
+    if c_lo > 0:
+        _lane_bump(fl, lo - 1)
+    if c_hi < w - 1:
+        _lane_bump(fl, hi + 1)
 
 
 @njit(cache=True)
