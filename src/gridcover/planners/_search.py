@@ -179,6 +179,67 @@ def _manhattan(i: int, w: int, sr: int, sc: int) -> int:
     return abs(r - sr) + abs(c - sc)
 
 
+@njit(cache=True, inline="always")
+def _route3(know: NDArray[np.uint8], queue: NDArray[np.int32], a: int, b: int, c: int, d: int) -> int:
+    if _passable(know, a) and _passable(know, b) and _passable(know, c):
+        queue[0] = a
+        queue[1] = b
+        queue[2] = c
+        queue[3] = d
+        return 4
+    return 0
+
+
+@njit(cache=True)
+def _short_cases(
+    know: NDArray[np.uint8], h: int, w: int, src: int, dst: int, queue: NDArray[np.int32]
+) -> int:
+    """The shortest paths that need no search: a neighbour; two cells along a row or column
+    (straight, or — with the cell between unsafe — the two 4-move bypasses, the one with
+    the smaller ids first). Returns the plan length in ``queue``, or 0 to search.
+
+    These are exactly the lexicographically smallest shortest paths: with the straight cell
+    blocked, a path of 4 moves must step sideways first and back last, and only the two
+    bypasses do.
+    """
+    sr = src // w
+    sc = src - sr * w
+    dr = dst // w - sr
+    dc = dst - (sr + dr) * w - sc
+    if abs(dr) + abs(dc) == 1:
+        queue[0] = dst
+        return 1
+    if dr == 0 and (dc == 2 or dc == -2):
+        s = 1 if dc > 0 else -1
+        mid = src + s
+        if _passable(know, mid):
+            queue[0] = mid
+            queue[1] = dst
+            return 2
+        if sr > 0:
+            m = _route3(know, queue, src - w, src - w + s, src - w + 2 * s, dst)
+            if m:
+                return m
+        if sr < h - 1:
+            return _route3(know, queue, src + w, src + w + s, src + w + 2 * s, dst)
+        return 0
+    if dc == 0 and (dr == 2 or dr == -2):
+        s = w if dr > 0 else -w
+        mid = src + s
+        if _passable(know, mid):
+            queue[0] = mid
+            queue[1] = dst
+            return 2
+        if sc > 0:
+            m = _route3(know, queue, src - 1, src - 1 + s, src - 1 + 2 * s, dst)
+            if m:
+                return m
+        if sc < w - 1:
+            return _route3(know, queue, src + 1, src + 1 + s, src + 1 + 2 * s, dst)
+        return 0
+    return 0
+
+
 @njit(cache=True)
 def shortest_path(
     know: NDArray[np.uint8],
@@ -207,6 +268,9 @@ def shortest_path(
     """
     if src == dst or not _passable(know, dst):
         return 0
+    m = _short_cases(know, h, w, src, dst, queue)
+    if m > 0:
+        return m
     n_cells = h * w
     base = _new_base(lab, ctr, n_cells)
     sr = src // w

@@ -135,7 +135,7 @@ def flow_path(h: int, w: int, start: tuple[int, int] = (0, 0)) -> NDArray[np.int
     return np.stack([flat // w, flat % w], axis=1)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _plan_blocked(know: NDArray[np.uint8], plan: NDArray[np.int32], frm: int, to: int) -> bool:
     for q in range(frm, to):
         k = know[plan[q]]
@@ -148,7 +148,7 @@ def _plan_blocked(know: NDArray[np.uint8], plan: NDArray[np.int32], frm: int, to
 _N, _CUR, _K, _PREV, _PHASE, _U, _NEED = range(7)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _walk(
     truth: NDArray[np.uint8],
     know: NDArray[np.uint8],
