@@ -26,7 +26,18 @@ from numpy.typing import NDArray
 
 from gridcover import knowledge as K
 
-__all__ = ["mark_unreachable", "nearest_unknown_path", "new_scratch", "shortest_path"]
+__all__ = [
+    "frontier_add",
+    "frontier_new",
+    "frontier_reserve",
+    "frontier_within",
+    "mark_unreachable",
+    "nearest_frontier_path",
+    "nearest_goal_astar",
+    "nearest_unknown_path",
+    "new_scratch",
+    "shortest_path",
+]
 
 _UNKNOWN = K.UNKNOWN
 _FREE = K.FREE
@@ -180,7 +191,9 @@ def _manhattan(i: int, w: int, sr: int, sc: int) -> int:
 
 
 @njit(cache=True, inline="always")
-def _route3(know: NDArray[np.uint8], queue: NDArray[np.int32], a: int, b: int, c: int, d: int) -> int:
+def _route3(
+    know: NDArray[np.uint8], queue: NDArray[np.int32], a: int, b: int, c: int, d: int
+) -> int:
     if _passable(know, a) and _passable(know, b) and _passable(know, c):
         queue[0] = a
         queue[1] = b
@@ -545,3 +558,404 @@ def nearest_unknown_path(
         queue[s] = nxt
         cur = nxt
     return best, length
+
+
+# ---------------------------------------------------------------------------------------
+# The frontier index and the nearest-frontier A*: the same answer as nearest_unknown_path,
+# found by exploring the cells near the shortest path instead of a whole disc.
+
+FRONTIER_BUCKET = 16  # cells per side of a bucket of the frontier index
+
+
+@njit(cache=True)
+def frontier_new(
+    h: int, w: int, capacity: int
+) -> tuple[NDArray[np.int32], NDArray[np.int32], NDArray[np.int32], NDArray[np.int64]]:
+    """An empty index of frontier cells: ``(head, nxt, cell, meta)``.
+
+    Buckets of ``FRONTIER_BUCKET``² cells, each a linked list (``head`` per bucket, ``nxt``
+    and ``cell`` per entry). ``meta`` = ``[entries used, bucket rows, bucket cols]``.
+    Entries whose cell has been sensed are unlinked lazily, when a query meets them.
+    """
+    b = FRONTIER_BUCKET
+    nbr = (h + b - 1) // b
+    nbc = (w + b - 1) // b
+    meta = np.zeros(3, np.int64)
+    meta[1] = nbr
+    meta[2] = nbc
+    head = np.full(nbr * nbc, -1, np.int32)
+    cap = max(16, capacity)
+    return head, np.empty(cap, np.int32), np.empty(cap, np.int32), meta
+
+
+@njit(cache=True, inline="always")
+def frontier_add(
+    head: NDArray[np.int32],
+    nxt: NDArray[np.int32],
+    cell: NDArray[np.int32],
+    meta: NDArray[np.int64],
+    w: int,
+    i: int,
+) -> None:
+    """Add cell ``i``. The caller keeps room for it (:func:`frontier_reserve`)."""
+    k = meta[0]
+    r = i // w
+    c = i - r * w
+    bkt = (r // FRONTIER_BUCKET) * meta[2] + c // FRONTIER_BUCKET
+    cell[k] = i
+    nxt[k] = head[bkt]
+    head[bkt] = k
+    meta[0] = k + 1
+
+
+@njit(cache=True)
+def frontier_reserve(
+    nxt: NDArray[np.int32], cell: NDArray[np.int32], meta: NDArray[np.int64], extra: int
+) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
+    """Entry arrays with room for ``extra`` more entries (grown ×2 when needed).
+
+    Kept apart from :func:`frontier_add`: reassigning arrays inside a hot compiled loop
+    costs reference counting on every iteration, so growth happens between trips.
+    """
+    k = meta[0]
+    if k + extra <= nxt.shape[0]:
+        return nxt, cell
+    cap = max(2 * nxt.shape[0], k + extra)
+    n2 = np.empty(cap, np.int32)
+    c2 = np.empty(cap, np.int32)
+    n2[:k] = nxt[:k]
+    c2[:k] = cell[:k]
+    return n2, c2
+
+
+@njit(cache=True)
+def frontier_within(
+    know: NDArray[np.uint8],
+    head: NDArray[np.int32],
+    nxt: NDArray[np.int32],
+    cell: NDArray[np.int32],
+    meta: NDArray[np.int64],
+    w: int,
+    src: int,
+    radius: int,
+    out: NDArray[np.int32],
+) -> tuple[int, int]:
+    """Unknown frontier cells within Manhattan ``radius`` of ``src``, into ``out``.
+
+    With ``radius < 0``, finds the Manhattan-nearest one instead. Returns ``(count,
+    nearest Manhattan distance)``; ``count`` is ``-1`` if ``out`` is too small, and the
+    distance is -1 if the index holds no unknown cell at all. Sensed entries met on the way
+    are unlinked.
+    """
+    b = FRONTIER_BUCKET
+    nbr = meta[1]
+    nbc = meta[2]
+    sr = src // w
+    sc = src - sr * w
+    br = sr // b
+    bc = sc // b
+    best = 2147483647
+    count = 0
+    ring = 0
+    max_ring = max(nbr, nbc)
+    while ring <= max_ring:
+        # the cells of ring `ring` are at least (ring - 1) * b + 1 away
+        lower = (ring - 1) * b + 1 if ring > 0 else 0
+        if radius < 0 and lower > best:
+            break
+        if radius >= 0 and lower > radius:
+            break
+        for rr in range(br - ring, br + ring + 1):
+            if rr < 0 or rr >= nbr:
+                continue
+            step = 1 if (rr == br - ring or rr == br + ring) else 2 * ring
+            cc = bc - ring
+            while cc <= bc + ring:
+                if 0 <= cc < nbc:
+                    bkt = rr * nbc + cc
+                    prev = -1
+                    e = head[bkt]
+                    while e >= 0:
+                        i = cell[e]
+                        nx = nxt[e]
+                        if know[i] != 0:  # sensed (or unreachable): unlink
+                            if prev < 0:
+                                head[bkt] = nx
+                            else:
+                                nxt[prev] = nx
+                        else:
+                            r = i // w
+                            d = abs(r - sr) + abs(i - r * w - sc)
+                            if d < best:
+                                best = d
+                            if radius >= 0 and d <= radius:
+                                if count < out.shape[0]:
+                                    out[count] = i
+                                count += 1
+                            prev = e
+                        e = nx
+                cc += step if step > 0 else 1
+        ring += 1
+    if best == 2147483647:
+        return 0, -1
+    if count > out.shape[0]:
+        return -1, best
+    return count, best
+
+
+@njit(cache=True, inline="always")
+def _heap_push(heap: NDArray[np.int64], n: int, key: int) -> None:
+    k = n
+    heap[k] = key
+    while k > 0:
+        p = (k - 1) >> 1
+        if heap[p] <= heap[k]:
+            break
+        t = heap[p]
+        heap[p] = heap[k]
+        heap[k] = t
+        k = p
+
+
+@njit(cache=True, inline="always")
+def _heap_pop(heap: NDArray[np.int64], n: int) -> int:
+    top = heap[0]
+    n -= 1
+    heap[0] = heap[n]
+    k = 0
+    while True:
+        a = 2 * k + 1
+        if a >= n:
+            break
+        b = a + 1
+        m = b if b < n and heap[b] < heap[a] else a
+        if heap[k] <= heap[m]:
+            break
+        t = heap[m]
+        heap[m] = heap[k]
+        heap[k] = t
+        k = m
+    return int(top)
+
+
+@njit(cache=True)
+def nearest_goal_astar(
+    know: NDArray[np.uint8],
+    h: int,
+    w: int,
+    src: int,
+    goals: NDArray[np.int32],
+    k_goals: int,
+    radius: int,
+    lab: NDArray[np.int32],
+    queue: NDArray[np.int32],
+    ctr: NDArray[np.int64],
+    heap: NDArray[np.int64],
+) -> tuple[int, int]:
+    """The unknown cell nearest to ``src`` through known-free cells, among ``goals[:k]``.
+
+    A* forwards from ``src`` over known-free cells, with ``h`` = the Manhattan distance to
+    the nearest of the goals (consistent), until every cell with ``f`` at most the optimum
+    is expanded; ties to the smallest id. Then the plan is the lexicographically smallest
+    shortest path, as :func:`nearest_unknown_path` gives it, in ``queue[:m]``.
+
+    Returns ``(goal, m)``; ``goal`` is -1 if no goal can be reached, -2 if ``heap`` was too
+    small (grow it and ask again). The caller must
+    check the answer's distance ``m`` against ``radius`` (the goals must be every frontier
+    cell within that Manhattan radius): ``m <= radius`` proves it is the global nearest.
+    """
+    base = _new_base(lab, ctr, h * w)
+    gr = np.empty(k_goals, np.int64)
+    gc = np.empty(k_goals, np.int64)
+    for q in range(k_goals):
+        gr[q] = goals[q] // w
+        gc[q] = goals[q] - gr[q] * w
+    sr = src // w
+    sc = src - sr * w
+    h0 = 2147483647
+    for q in range(k_goals):
+        d = abs(sr - gr[q]) + abs(sc - gc[q])
+        if d < h0:
+            h0 = d
+    lab[src] = base
+    n_open = 0
+    _heap_push(heap, 0, (h0 << 32) | src)
+    n_open = 1
+    best = -1
+    best_g = 2147483647
+    gmax = 0
+    labelled = 1
+    while n_open > 0:
+        key = _heap_pop(heap, n_open)
+        n_open -= 1
+        f = key >> 32
+        if f > best_g:
+            break
+        i = key & 0xFFFFFFFF
+        g = lab[i] - base
+        r = i // w
+        c = i - r * w
+        hi = 2147483647
+        for q in range(k_goals):
+            d = abs(r - gr[q]) + abs(c - gc[q])
+            if d < hi:
+                hi = d
+        if g + hi != f:
+            continue  # stale entry
+        ng = g + 1
+        for k in range(4):
+            if k == 0:
+                if r == 0:
+                    continue
+                j = i - w
+                rj = r - 1
+                cj = c
+            elif k == 1:
+                if c == 0:
+                    continue
+                j = i - 1
+                rj = r
+                cj = c - 1
+            elif k == 2:
+                if c == w - 1:
+                    continue
+                j = i + 1
+                rj = r
+                cj = c + 1
+            else:
+                if r == h - 1:
+                    continue
+                j = i + w
+                rj = r + 1
+                cj = c
+            kj = know[j]
+            lj = lab[j]
+            if lj >= base and lj - base <= ng:
+                continue
+            if kj == _UNKNOWN:
+                if abs(rj - sr) + abs(cj - sc) > radius:
+                    continue  # not one of the goals (those are all within the radius)
+                if lj < base:
+                    labelled += 1
+                lab[j] = base + ng
+                if ng > gmax:
+                    gmax = ng
+                if ng < best_g or (ng == best_g and j < best):
+                    best = j
+                    best_g = ng
+            elif kj == _FREE:
+                if lj < base:
+                    labelled += 1
+                lab[j] = base + ng
+                if ng > gmax:
+                    gmax = ng
+                hj = 2147483647
+                for q in range(k_goals):
+                    d = abs(rj - gr[q]) + abs(cj - gc[q])
+                    if d < hj:
+                        hj = d
+                if n_open == heap.shape[0]:
+                    ctr[3] = max(ctr[3], base + gmax)
+                    return -2, 0
+                _heap_push(heap, n_open, ((ng + hj) << 32) | j)
+                n_open += 1
+    ctr[2] += labelled
+    ctr[3] = max(ctr[3], base + gmax)  # every label written is at most base + gmax
+    if best < 0:
+        return -1, 0
+    # mark the cells on some shortest src->best path (negated labels), then walk forwards
+    length = best_g
+    best_v = base + best_g
+    lab[best] = -best_v - 1
+    queue[0] = best
+    head = 0
+    tail = 1
+    while head < tail:
+        i = queue[head]
+        head += 1
+        want = -lab[i] - 2
+        if want <= base:
+            continue
+        r = i // w
+        c = i - r * w
+        if r > 0 and lab[i - w] == want:
+            lab[i - w] = -want - 1
+            queue[tail] = i - w
+            tail += 1
+        if c > 0 and lab[i - 1] == want:
+            lab[i - 1] = -want - 1
+            queue[tail] = i - 1
+            tail += 1
+        if c < w - 1 and lab[i + 1] == want:
+            lab[i + 1] = -want - 1
+            queue[tail] = i + 1
+            tail += 1
+        if r < h - 1 and lab[i + w] == want:
+            lab[i + w] = -want - 1
+            queue[tail] = i + w
+            tail += 1
+    cur = src
+    for s in range(length):
+        want = -(base + s + 1) - 1
+        r = cur // w
+        c = cur - r * w
+        if r > 0 and lab[cur - w] == want:
+            nx = cur - w
+        elif c > 0 and lab[cur - 1] == want:
+            nx = cur - 1
+        elif c < w - 1 and lab[cur + 1] == want:
+            nx = cur + 1
+        else:
+            nx = cur + w
+        queue[s] = nx
+        cur = nx
+    return best, length
+
+
+@njit(cache=True)
+def nearest_frontier_path(
+    know: NDArray[np.uint8],
+    h: int,
+    w: int,
+    src: int,
+    head: NDArray[np.int32],
+    nxt: NDArray[np.int32],
+    cell: NDArray[np.int32],
+    meta: NDArray[np.int64],
+    goals: NDArray[np.int32],
+    heap: NDArray[np.int64],
+    lab: NDArray[np.int32],
+    queue: NDArray[np.int32],
+    ctr: NDArray[np.int64],
+) -> tuple[int, int, NDArray[np.int64]]:
+    """What :func:`nearest_unknown_path` returns, found through the frontier index.
+
+    The index must hold every unknown cell next to a known-free cell. The Manhattan-nearest
+    frontier cell sets a first radius; :func:`nearest_goal_astar` towards every frontier
+    cell within it finds the nearest by path; if that is farther than the radius, the
+    radius grows to it and the search is repeated, so the answer is exact. With too many
+    candidates in the radius it falls back to the breadth-first search.
+
+    Returns ``(goal, m, heap)`` with the plan in ``queue[:m]``; ``goal`` is -1 when no
+    unknown cell can be reached. ``heap`` is returned because it may have been grown.
+    """
+    k, near = frontier_within(know, head, nxt, cell, meta, w, src, -1, goals)
+    if near < 0:
+        goal, m = nearest_unknown_path(know, h, w, src, lab, queue, ctr)
+        return goal, m, heap
+    radius = near + near // 4 + 2
+    while True:
+        k, near = frontier_within(know, head, nxt, cell, meta, w, src, radius, goals)
+        if k < 0:  # too many candidates: plain breadth-first search
+            goal, m = nearest_unknown_path(know, h, w, src, lab, queue, ctr)
+            return goal, m, heap
+        goal, m = nearest_goal_astar(know, h, w, src, goals, k, radius, lab, queue, ctr, heap)
+        if goal == -2:  # its open list outgrew the heap: grow it, search again
+            heap = np.empty(2 * heap.shape[0], np.int64)
+            continue
+        if goal < 0:
+            goal, m = nearest_unknown_path(know, h, w, src, lab, queue, ctr)
+            return goal, m, heap
+        if m <= radius:
+            return goal, m, heap
+        radius = m

@@ -65,8 +65,11 @@ from numpy.typing import NDArray
 
 from gridcover import knowledge as K
 from gridcover.planners._search import (
+    frontier_add,
+    frontier_new,
+    frontier_reserve,
     mark_unreachable,
-    nearest_unknown_path,
+    nearest_frontier_path,
     new_scratch,
     shortest_path,
 )
@@ -273,27 +276,21 @@ def _phases(
     st[_PREV] = prev
     if status != RUN_OK:
         return status
-    # ---- phase 1: the unchecked cells, to a fixpoint
-    while st[_PHASE] == 1:
+    # ---- phase 1 (list order; the nearest-first order is _sweep_nearest)
+    while st[_PHASE] == 1 and sweep_list:
         cur = st[_CUR]
-        if sweep_list:
-            u = st[_U]
-            while u < n_cells and know[u] != _UNKNOWN:
-                u += 1
-            st[_U] = u
-            if u == n_cells:
-                st[_PHASE] = 2
-                break
-            goal = u
-            m = shortest_path(know, h, w, cur, goal, lab, queue, ctr)
-            if m < 0:
-                mark_unreachable(know, queue, -m)
-                continue
-        else:
-            goal, m = nearest_unknown_path(know, h, w, cur, lab, queue, ctr)
-            if goal < 0:
-                st[_PHASE] = 2
-                break
+        u = st[_U]
+        while u < n_cells and know[u] != _UNKNOWN:
+            u += 1
+        st[_U] = u
+        if u == n_cells:
+            st[_PHASE] = 2
+            break
+        goal = u
+        m = shortest_path(know, h, w, cur, goal, lab, queue, ctr)
+        if m < 0:
+            mark_unreachable(know, queue, -m)
+            continue
         if st[_N] + m > cap:
             st[_NEED] = st[_N] + m
             return RUN_FULL
@@ -301,6 +298,161 @@ def _phases(
         if status != RUN_OK:
             return status
     return RUN_OK
+
+
+@njit(cache=True)
+def _sweep_nearest(
+    truth: NDArray[np.uint8],
+    know: NDArray[np.uint8],
+    h: int,
+    w: int,
+    path: NDArray[np.int32],
+    kinds: NDArray[np.uint8],
+    st: NDArray[np.int64],
+    lab: NDArray[np.int32],
+    queue: NDArray[np.int32],
+    ctr: NDArray[np.int64],
+    budget: int,
+) -> tuple[NDArray[np.int32], NDArray[np.uint8], int]:
+    """Phase 1, nearest first: trips to the nearest unchecked cell until none is reachable.
+
+    The nearest unchecked cell is found among the *frontier* (unknown cells next to a
+    known-free cell — all reachable, and the only candidates) kept in a bucket index: the
+    Manhattan-nearest frontier cells bound the search, and an A* towards them gives the same
+    goal and path as a breadth-first search from the agent would, far more cheaply.
+    """
+    n_cells = h * w
+    count = 0
+    for i in range(n_cells):
+        if know[i] == _UNKNOWN and _next_to_free(know, h, w, i):
+            count += 1
+    head, nxt, cell, meta = frontier_new(h, w, count + 1024)
+    _index_frontier(know, h, w, head, nxt, cell, meta)
+    goals = np.empty(64, np.int32)
+    heap = np.empty(4096, np.int64)
+    while True:
+        cur = st[_CUR]
+        goal, m, heap = nearest_frontier_path(
+            know, h, w, cur, head, nxt, cell, meta, goals, heap, lab, queue, ctr
+        )
+        if goal < 0:
+            break  # nothing unchecked is reachable any more
+        n = st[_N]
+        if n + m > path.shape[0]:
+            path, kinds = grow_trace(path, kinds, n, n + m)
+        nxt, cell = frontier_reserve(nxt, cell, meta, 12 * m)  # <= 12 new entries a step
+        status = _sweep_trip(
+            truth, know, h, w, path, kinds, st, queue, m, goal, budget, head, nxt, cell, meta
+        )
+        if status != RUN_OK:
+            return path, kinds, status
+    st[_PHASE] = 2
+    return path, kinds, RUN_OK
+
+
+@njit(cache=True)
+def _index_frontier(
+    know: NDArray[np.uint8],
+    h: int,
+    w: int,
+    head: NDArray[np.int32],
+    nxt: NDArray[np.int32],
+    cell: NDArray[np.int32],
+    meta: NDArray[np.int64],
+) -> None:
+    for i in range(h * w):
+        if know[i] == _UNKNOWN and _next_to_free(know, h, w, i):
+            frontier_add(head, nxt, cell, meta, w, i)
+
+
+@njit(cache=True)
+def _sweep_trip(
+    truth: NDArray[np.uint8],
+    know: NDArray[np.uint8],
+    h: int,
+    w: int,
+    path: NDArray[np.int32],
+    kinds: NDArray[np.uint8],
+    st: NDArray[np.int64],
+    plan: NDArray[np.int32],
+    m: int,
+    goal: int,
+    budget: int,
+    head: NDArray[np.int32],
+    nxt: NDArray[np.int32],
+    cell: NDArray[np.int32],
+    meta: NDArray[np.int64],
+) -> int:
+    """Walk one sweep trip until ``goal`` is sensed, indexing the new frontier on the way."""
+    n = st[_N]
+    status = RUN_OK
+    for q in range(m):
+        if budget >= 0 and n - 1 >= budget:
+            status = RUN_BUDGET
+            break
+        nx = plan[q]
+        n2 = enter(know, w, path, kinds, n, nx, STEP_SWEEP)
+        if n2 < 0:
+            status = RUN_ILLEGAL
+            break
+        n = n2
+        st[_CUR] = nx
+        # which neighbours are unknown now: those sensed free next join the frontier's edge
+        r = nx // w
+        c = nx - r * w
+        up = r > 0 and know[nx - w] == _UNKNOWN
+        lf = c > 0 and know[nx - 1] == _UNKNOWN
+        rt = c < w - 1 and know[nx + 1] == _UNKNOWN
+        dn = r < h - 1 and know[nx + w] == _UNKNOWN
+        sense_cross(truth, know, h, w, nx)
+        if up and know[nx - w] == _FREE:
+            _index_unknown_around(know, h, w, nx - w, head, nxt, cell, meta)
+        if lf and know[nx - 1] == _FREE:
+            _index_unknown_around(know, h, w, nx - 1, head, nxt, cell, meta)
+        if rt and know[nx + 1] == _FREE:
+            _index_unknown_around(know, h, w, nx + 1, head, nxt, cell, meta)
+        if dn and know[nx + w] == _FREE:
+            _index_unknown_around(know, h, w, nx + w, head, nxt, cell, meta)
+        if know[goal] != _UNKNOWN:
+            break
+    st[_N] = n
+    return status
+
+
+@njit(cache=True, inline="always")
+def _next_to_free(know: NDArray[np.uint8], h: int, w: int, i: int) -> bool:
+    r = i // w
+    c = i - r * w
+    return bool(
+        (r > 0 and know[i - w] == _FREE)
+        or (c > 0 and know[i - 1] == _FREE)
+        or (c < w - 1 and know[i + 1] == _FREE)
+        or (r < h - 1 and know[i + w] == _FREE)
+    )
+
+
+@njit(cache=True, inline="always")
+def _index_unknown_around(
+    know: NDArray[np.uint8],
+    h: int,
+    w: int,
+    i: int,
+    head: NDArray[np.int32],
+    nxt: NDArray[np.int32],
+    cell: NDArray[np.int32],
+    meta: NDArray[np.int64],
+) -> None:
+    """``i`` has just been sensed free: its unknown neighbours join the frontier."""
+    r = i // w
+    c = i - r * w
+    if r > 0 and know[i - w] == _UNKNOWN:
+        frontier_add(head, nxt, cell, meta, w, i - w)
+    if c > 0 and know[i - 1] == _UNKNOWN:
+        frontier_add(head, nxt, cell, meta, w, i - 1)
+    if c < w - 1 and know[i + 1] == _UNKNOWN:
+        frontier_add(head, nxt, cell, meta, w, i + 1)
+    if r < h - 1 and know[i + w] == _UNKNOWN:
+        frontier_add(head, nxt, cell, meta, w, i + w)
 
 
 @njit(cache=True)
@@ -350,6 +502,10 @@ def _tracc_kernel(
         if status != RUN_FULL:
             break
         path, kinds = grow_trace(path, kinds, st[_N], st[_NEED])
+    if status == RUN_OK and st[_PHASE] == 1:
+        path, kinds, status = _sweep_nearest(
+            truth, know, h, w, path, kinds, st, lab, queue, ctr, budget
+        )
     return path, kinds, int(st[_N]), status, ctr
 
 
