@@ -81,11 +81,10 @@ def test_frontier_astar_equals_bfs_with_a_reused_scratch(h, w, seed, p_unknown):
     head, nxt, cell, meta = _frontier_index(know, h, w)
     lab, queue, ctr = new_scratch(h * w)
     goals = np.empty(64, np.int32)
-    heap = np.empty(8, np.int64)  # tiny, to exercise its growth
     frees = np.flatnonzero(know == K.FREE)
     for src in rng.choice(frees, size=min(25, len(frees)), replace=False):
-        g1, m1, heap = nearest_frontier_path(
-            know, h, w, int(src), head, nxt, cell, meta, goals, heap, lab, queue, ctr
+        g1, m1 = nearest_frontier_path(
+            know, h, w, int(src), head, nxt, cell, meta, goals, lab, queue, ctr
         )
         plan1 = queue[:m1].copy()
         lab2, q2, c2 = new_scratch(h * w)

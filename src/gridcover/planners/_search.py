@@ -704,38 +704,16 @@ def frontier_within(
 
 
 @njit(cache=True, inline="always")
-def _heap_push(heap: NDArray[np.int64], n: int, key: int) -> None:
-    k = n
-    heap[k] = key
-    while k > 0:
-        p = (k - 1) >> 1
-        if heap[p] <= heap[k]:
-            break
-        t = heap[p]
-        heap[p] = heap[k]
-        heap[k] = t
-        k = p
-
-
-@njit(cache=True, inline="always")
-def _heap_pop(heap: NDArray[np.int64], n: int) -> int:
-    top = heap[0]
-    n -= 1
-    heap[0] = heap[n]
-    k = 0
-    while True:
-        a = 2 * k + 1
-        if a >= n:
-            break
-        b = a + 1
-        m = b if b < n and heap[b] < heap[a] else a
-        if heap[k] <= heap[m]:
-            break
-        t = heap[m]
-        heap[m] = heap[k]
-        heap[k] = t
-        k = m
-    return int(top)
+def _box_h(box: NDArray[np.int64], r: int, c: int) -> int:
+    best = 2147483647
+    for b in range(4):
+        if box[b, 1] < 0:
+            continue
+        dr = max(0, box[b, 0] - r, r - box[b, 1])
+        dc = max(0, box[b, 2] - c, c - box[b, 3])
+        if dr + dc < best:
+            best = dr + dc
+    return best
 
 
 @njit(cache=True)
@@ -750,57 +728,85 @@ def nearest_goal_astar(
     lab: NDArray[np.int32],
     queue: NDArray[np.int32],
     ctr: NDArray[np.int64],
-    heap: NDArray[np.int64],
 ) -> tuple[int, int]:
     """The unknown cell nearest to ``src`` through known-free cells, among ``goals[:k]``.
 
-    A* forwards from ``src`` over known-free cells, with ``h`` = the Manhattan distance to
-    the nearest of the goals (consistent), until every cell with ``f`` at most the optimum
+    A* forwards from ``src`` over known-free cells, with ``h`` = the L1 distance to the
+    nearest of four boxes bounding the goals quadrant by quadrant (a consistent lower bound
+    on the distance to the nearest goal), until every cell with ``f`` at most the optimum
     is expanded; ties to the smallest id. Then the plan is the lexicographically smallest
     shortest path, as :func:`nearest_unknown_path` gives it, in ``queue[:m]``.
 
-    Returns ``(goal, m)``; ``goal`` is -1 if no goal can be reached, -2 if ``heap`` was too
-    small (grow it and ask again). The caller must
+    The open list is three buckets (``f`` grows by 0, 1 or 2 a move, so open cells have ``f``
+    in ``F..F+2``), kept as stacks in three thirds of ``queue``.
+
+    Returns ``(goal, m)``; ``goal`` is -1 if no goal can be reached, -2 if a bucket
+    outgrew its third of ``queue`` (the caller then uses the breadth-first search). The caller must
     check the answer's distance ``m`` against ``radius`` (the goals must be every frontier
     cell within that Manhattan radius): ``m <= radius`` proves it is the global nearest.
     """
     base = _new_base(lab, ctr, h * w)
-    gr = np.empty(k_goals, np.int64)
-    gc = np.empty(k_goals, np.int64)
-    for q in range(k_goals):
-        gr[q] = goals[q] // w
-        gc[q] = goals[q] - gr[q] * w
     sr = src // w
     sc = src - sr * w
-    h0 = 2147483647
+    # h = L1 distance to the nearest of four boxes, each bounding the goals of one quadrant
+    # around src: a lower bound on the distance to every goal, 1-Lipschitz (consistent),
+    # and O(1) to evaluate
+    box = np.empty((4, 4), np.int64)  # rmin, rmax, cmin, cmax
+    box[:, 0] = 2147483647
+    box[:, 1] = -1
+    box[:, 2] = 2147483647
+    box[:, 3] = -1
     for q in range(k_goals):
-        d = abs(sr - gr[q]) + abs(sc - gc[q])
-        if d < h0:
-            h0 = d
+        r = goals[q] // w
+        c = goals[q] - r * w
+        b = (2 if r < sr else 0) + (1 if c < sc else 0)
+        box[b, 0] = min(box[b, 0], r)
+        box[b, 1] = max(box[b, 1], r)
+        box[b, 2] = min(box[b, 2], c)
+        box[b, 3] = max(box[b, 3], c)
+    h0 = _box_h(box, sr, sc)
     lab[src] = base
-    n_open = 0
-    _heap_push(heap, 0, (h0 << 32) | src)
-    n_open = 1
+    third = (h * w) // 3
+    if third < 4:
+        return -2, 0
+    t0 = 0  # the tops of the three stacks: bucket b holds the cells with f % 3 == b
+    t1 = 0
+    t2 = 0
+    f_cur = h0
+    b0 = f_cur % 3
+    queue[b0 * third] = src
+    if b0 == 0:
+        t0 = 1
+    elif b0 == 1:
+        t1 = 1
+    else:
+        t2 = 1
     best = -1
     best_g = 2147483647
     gmax = 0
     labelled = 1
-    while n_open > 0:
-        key = _heap_pop(heap, n_open)
-        n_open -= 1
-        f = key >> 32
-        if f > best_g:
-            break
-        i = key & 0xFFFFFFFF
+    while True:
+        b = f_cur % 3
+        top = t0 if b == 0 else (t1 if b == 1 else t2)
+        if top == 0:
+            if t0 == 0 and t1 == 0 and t2 == 0:
+                break
+            f_cur += 1
+            if f_cur > best_g:
+                break
+            continue
+        top -= 1
+        i = queue[b * third + top]
+        if b == 0:
+            t0 = top
+        elif b == 1:
+            t1 = top
+        else:
+            t2 = top
         g = lab[i] - base
         r = i // w
         c = i - r * w
-        hi = 2147483647
-        for q in range(k_goals):
-            d = abs(r - gr[q]) + abs(c - gc[q])
-            if d < hi:
-                hi = d
-        if g + hi != f:
+        if g + _box_h(box, r, c) != f_cur:
             continue  # stale entry
         ng = g + 1
         for k in range(4):
@@ -849,16 +855,25 @@ def nearest_goal_astar(
                 lab[j] = base + ng
                 if ng > gmax:
                     gmax = ng
-                hj = 2147483647
-                for q in range(k_goals):
-                    d = abs(rj - gr[q]) + abs(cj - gc[q])
-                    if d < hj:
-                        hj = d
-                if n_open == heap.shape[0]:
-                    ctr[3] = max(ctr[3], base + gmax)
-                    return -2, 0
-                _heap_push(heap, n_open, ((ng + hj) << 32) | j)
-                n_open += 1
+                bj = (ng + _box_h(box, rj, cj)) % 3
+                if bj == 0:
+                    if t0 == third:
+                        ctr[3] = max(ctr[3], base + gmax)
+                        return -2, 0
+                    queue[t0] = j
+                    t0 += 1
+                elif bj == 1:
+                    if t1 == third:
+                        ctr[3] = max(ctr[3], base + gmax)
+                        return -2, 0
+                    queue[third + t1] = j
+                    t1 += 1
+                else:
+                    if t2 == third:
+                        ctr[3] = max(ctr[3], base + gmax)
+                        return -2, 0
+                    queue[2 * third + t2] = j
+                    t2 += 1
     ctr[2] += labelled
     ctr[3] = max(ctr[3], base + gmax)  # every label written is at most base + gmax
     if best < 0:
@@ -923,11 +938,10 @@ def nearest_frontier_path(
     cell: NDArray[np.int32],
     meta: NDArray[np.int64],
     goals: NDArray[np.int32],
-    heap: NDArray[np.int64],
     lab: NDArray[np.int32],
     queue: NDArray[np.int32],
     ctr: NDArray[np.int64],
-) -> tuple[int, int, NDArray[np.int64]]:
+) -> tuple[int, int]:
     """What :func:`nearest_unknown_path` returns, found through the frontier index.
 
     The index must hold every unknown cell next to a known-free cell. The Manhattan-nearest
@@ -936,26 +950,20 @@ def nearest_frontier_path(
     radius grows to it and the search is repeated, so the answer is exact. With too many
     candidates in the radius it falls back to the breadth-first search.
 
-    Returns ``(goal, m, heap)`` with the plan in ``queue[:m]``; ``goal`` is -1 when no
-    unknown cell can be reached. ``heap`` is returned because it may have been grown.
+    Returns ``(goal, m)`` with the plan in ``queue[:m]``; ``goal`` is -1 when no unknown
+    cell can be reached.
     """
     k, near = frontier_within(know, head, nxt, cell, meta, w, src, -1, goals)
     if near < 0:
-        goal, m = nearest_unknown_path(know, h, w, src, lab, queue, ctr)
-        return goal, m, heap
+        return nearest_unknown_path(know, h, w, src, lab, queue, ctr)
     radius = near + near // 4 + 2
     while True:
         k, near = frontier_within(know, head, nxt, cell, meta, w, src, radius, goals)
         if k < 0:  # too many candidates: plain breadth-first search
-            goal, m = nearest_unknown_path(know, h, w, src, lab, queue, ctr)
-            return goal, m, heap
-        goal, m = nearest_goal_astar(know, h, w, src, goals, k, radius, lab, queue, ctr, heap)
-        if goal == -2:  # its open list outgrew the heap: grow it, search again
-            heap = np.empty(2 * heap.shape[0], np.int64)
-            continue
-        if goal < 0:
-            goal, m = nearest_unknown_path(know, h, w, src, lab, queue, ctr)
-            return goal, m, heap
+            return nearest_unknown_path(know, h, w, src, lab, queue, ctr)
+        goal, m = nearest_goal_astar(know, h, w, src, goals, k, radius, lab, queue, ctr)
+        if goal < 0:  # -2: a bucket outgrew its room; -1: cannot happen with a true index
+            return nearest_unknown_path(know, h, w, src, lab, queue, ctr)
         if m <= radius:
-            return goal, m, heap
+            return goal, m
         radius = m

@@ -329,11 +329,10 @@ def _sweep_nearest(
     head, nxt, cell, meta = frontier_new(h, w, count + 1024)
     _index_frontier(know, h, w, head, nxt, cell, meta)
     goals = np.empty(64, np.int32)
-    heap = np.empty(4096, np.int64)
     while True:
         cur = st[_CUR]
-        goal, m, heap = nearest_frontier_path(
-            know, h, w, cur, head, nxt, cell, meta, goals, heap, lab, queue, ctr
+        goal, m = nearest_frontier_path(
+            know, h, w, cur, head, nxt, cell, meta, goals, lab, queue, ctr
         )
         if goal < 0:
             break  # nothing unchecked is reachable any more
