@@ -24,9 +24,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
+from gridcover._jit import jit
 from gridcover.grid import OBSTACLE, OUTSIDE
 
 __all__ = ["Summary", "footprint_mask", "sensable_mask", "summarise"]
@@ -40,7 +40,7 @@ _LANE2 = 8
 _COMP = 16
 
 
-@njit(cache=True)
+@jit
 def _footprint(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8], bit: int) -> None:
     for q in range(path.shape[0]):
         i = path[q]
@@ -57,7 +57,7 @@ def _footprint(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8], b
             fl[i + w] |= bit
 
 
-@njit(cache=True, inline="always")
+@jit
 def _lane_bump(fl: NDArray[np.uint8], i: int) -> None:
     if fl[i] & _LANE1:
         fl[i] |= _LANE2
@@ -65,7 +65,7 @@ def _lane_bump(fl: NDArray[np.uint8], i: int) -> None:
         fl[i] |= _LANE1
 
 
-@njit(cache=True)
+@jit
 def _path_pass(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8]) -> tuple[int, int]:
     """Flags visited/sensed/lane bits; returns ``(turns, visited)``.
 
@@ -125,7 +125,7 @@ def _path_pass(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8]) -
     return turns, visited
 
 
-@njit(cache=True)
+@jit
 def _lane(path: NDArray[np.int32], q0: int, q1: int, h: int, w: int, fl: NDArray[np.uint8]) -> None:
     """Count the footprint of the lane ``path[q0..q1]`` (a horizontal run) once per cell."""
     lo = min(path[q0], path[q1])
@@ -145,41 +145,24 @@ def _lane(path: NDArray[np.int32], q0: int, q1: int, h: int, w: int, fl: NDArray
         _lane_bump(fl, hi + 1)
 
 
-@njit(cache=True)
 def _component(truth: NDArray[np.uint8], h: int, w: int, start: int, fl: NDArray[np.uint8]) -> int:
-    """Flag the 4-connected free component of ``start``; return its size."""
+    """Flag the 4-connected free component of ``start``; return its size.
+
+    scipy's connected-component labelling (C, cache-friendly) does it about twice as fast as
+    a compiled breadth-first search, with the same 4 bytes a cell.
+    """
     if truth[start] != 0:
         return 0
-    queue = np.empty(h * w, np.int32)
-    queue[0] = start
-    fl[start] |= _COMP
-    head = 0
-    tail = 1
-    while head < tail:
-        i = queue[head]
-        head += 1
-        r = i // w
-        c = i - r * w
-        if r > 0 and fl[i - w] & _COMP == 0 and truth[i - w] == 0:
-            fl[i - w] |= _COMP
-            queue[tail] = i - w
-            tail += 1
-        if c > 0 and fl[i - 1] & _COMP == 0 and truth[i - 1] == 0:
-            fl[i - 1] |= _COMP
-            queue[tail] = i - 1
-            tail += 1
-        if c < w - 1 and fl[i + 1] & _COMP == 0 and truth[i + 1] == 0:
-            fl[i + 1] |= _COMP
-            queue[tail] = i + 1
-            tail += 1
-        if r < h - 1 and fl[i + w] & _COMP == 0 and truth[i + w] == 0:
-            fl[i + w] |= _COMP
-            queue[tail] = i + w
-            tail += 1
-    return tail
+    from scipy import ndimage
+
+    lab, _ = ndimage.label(truth.reshape(h, w) == 0)
+    comp = lab.reshape(-1) == lab.reshape(-1)[start]
+    del lab
+    fl |= comp.view(np.uint8) << 4  # _COMP == 16
+    return int(np.count_nonzero(comp))
 
 
-@njit(cache=True, inline="always")
+@jit
 def _is_blocked(
     truth: NDArray[np.uint8], fl: NDArray[np.uint8], h: int, w: int, r: int, c: int
 ) -> bool:
@@ -194,7 +177,7 @@ def _is_blocked(
     return not (r < h - 1 and not (fl[i + w] & _SENSED and truth[i + w] != 0))
 
 
-@njit(cache=True)
+@jit
 def _cell_pass(
     truth: NDArray[np.uint8], h: int, w: int, fl: NDArray[np.uint8]
 ) -> tuple[int, int, int, int, int, int, int]:
@@ -232,7 +215,7 @@ def _cell_pass(
     return sensed, sensable, covered, redundant, found, unsensed, blocked
 
 
-@njit(cache=True)
+@jit
 def _extract(
     truth: NDArray[np.uint8],
     h: int,

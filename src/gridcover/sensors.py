@@ -9,10 +9,10 @@ reading it themselves (a test in ``tests/test_architecture.py`` checks this).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from gridcover import knowledge as K
+from gridcover._jit import jit
 
 __all__ = ["CROSS_OFFSETS", "footprint_cross", "sense_cross"]
 
@@ -23,7 +23,7 @@ _K_UNKNOWN = K.UNKNOWN
 _K_FREE = K.FREE
 
 
-@njit(cache=True, inline="always")
+@jit
 def _sense_one(truth: NDArray[np.uint8], know: NDArray[np.uint8], i: int) -> int:
     if know[i] == _K_UNKNOWN:
         t = truth[i]
@@ -32,7 +32,7 @@ def _sense_one(truth: NDArray[np.uint8], know: NDArray[np.uint8], i: int) -> int
     return 0
 
 
-@njit(cache=True, inline="always")
+@jit
 def sense_cross(truth: NDArray[np.uint8], know: NDArray[np.uint8], h: int, w: int, i: int) -> int:
     """Sense cell ``i`` (flat index) and its in-bounds cardinal neighbours.
 

@@ -17,10 +17,10 @@ import time
 from typing import Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from gridcover import knowledge as K
+from gridcover._jit import jit
 from gridcover.grid import Cell, Grid
 
 __all__ = [
@@ -60,14 +60,14 @@ ENTER_FULL = -2
 _K_FREE = K.FREE
 
 
-@njit(cache=True)
+@jit
 def new_trace(capacity: int) -> tuple[NDArray[np.int32], NDArray[np.uint8]]:
     """Empty path and step-kind buffers of ``capacity`` (at least 16)."""
     cap = max(16, capacity)
     return np.empty(cap, np.int32), np.empty(cap, np.uint8)
 
 
-@njit(cache=True)
+@jit
 def grow_trace(
     path: NDArray[np.int32], kinds: NDArray[np.uint8], n: int, need: int
 ) -> tuple[NDArray[np.int32], NDArray[np.uint8]]:
@@ -75,12 +75,13 @@ def grow_trace(
     cap = max(need, path.shape[0] + path.shape[0] // 2 + 16)
     p2 = np.empty(cap, np.int32)
     k2 = np.empty(cap, np.uint8)
-    p2[:n] = path[:n]
-    k2[:n] = kinds[:n]
+    for q in range(n):  # an explicit loop: a slice copy drags in slow-to-compile checks
+        p2[q] = path[q]
+        k2[q] = kinds[q]
     return p2, k2
 
 
-@njit(cache=True, inline="always")
+@jit
 def enter(
     know: NDArray[np.uint8],
     w: int,

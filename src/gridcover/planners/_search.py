@@ -21,10 +21,10 @@ Scratch (:func:`new_scratch`) is allocated once per run and reused by every sear
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from gridcover import knowledge as K
+from gridcover._jit import jit
 
 __all__ = [
     "frontier_add",
@@ -45,7 +45,7 @@ _UNREACHABLE = K.UNREACHABLE
 _LABEL_CEILING = 2_000_000_000
 
 
-@njit(cache=True)
+@jit
 def new_scratch(n: int) -> tuple[NDArray[np.int32], NDArray[np.int32], NDArray[np.int64]]:
     """``(lab, queue, ctr)`` for a grid of ``n`` cells."""
     ctr = np.zeros(4, np.int64)
@@ -53,17 +53,18 @@ def new_scratch(n: int) -> tuple[NDArray[np.int32], NDArray[np.int32], NDArray[n
     return np.zeros(n, np.int32), np.empty(n, np.int32), ctr
 
 
-@njit(cache=True, inline="always")
+@jit
 def _passable(know: NDArray[np.uint8], i: int) -> bool:
     k = know[i]
     return bool(k == _FREE or k == _UNKNOWN)
 
 
-@njit(cache=True)
+@jit
 def _new_base(lab: NDArray[np.int32], ctr: NDArray[np.int64], n_cells: int) -> int:
     base = ctr[3] + 1
     if base + n_cells + 2 >= _LABEL_CEILING:
-        lab[:] = 0
+        for q in range(lab.shape[0]):
+            lab[q] = 0
         ctr[3] = 0
         base = 1
     ctr[0] = base
@@ -71,7 +72,7 @@ def _new_base(lab: NDArray[np.int32], ctr: NDArray[np.int64], n_cells: int) -> i
     return int(base)
 
 
-@njit(cache=True)
+@jit
 def _walk_down(
     h: int, w: int, src: int, lab: NDArray[np.int32], queue: NDArray[np.int32], length: int
 ) -> None:
@@ -94,7 +95,7 @@ def _walk_down(
         cur = nxt
 
 
-@njit(cache=True)
+@jit
 def _bfs_path(
     know: NDArray[np.uint8],
     h: int,
@@ -183,14 +184,14 @@ def _bfs_path(
     return length
 
 
-@njit(cache=True, inline="always")
+@jit
 def _manhattan(i: int, w: int, sr: int, sc: int) -> int:
     r = i // w
     c = i - r * w
     return abs(r - sr) + abs(c - sc)
 
 
-@njit(cache=True, inline="always")
+@jit
 def _route3(
     know: NDArray[np.uint8], queue: NDArray[np.int32], a: int, b: int, c: int, d: int
 ) -> int:
@@ -203,7 +204,7 @@ def _route3(
     return 0
 
 
-@njit(cache=True)
+@jit
 def _short_cases(
     know: NDArray[np.uint8], h: int, w: int, src: int, dst: int, queue: NDArray[np.int32]
 ) -> int:
@@ -253,7 +254,7 @@ def _short_cases(
     return 0
 
 
-@njit(cache=True)
+@jit
 def shortest_path(
     know: NDArray[np.uint8],
     h: int,
@@ -411,7 +412,7 @@ def shortest_path(
     return best
 
 
-@njit(cache=True)
+@jit
 def mark_unreachable(know: NDArray[np.uint8], queue: NDArray[np.int32], k: int) -> None:
     """Mark the unknown cells among ``queue[:k]`` (a failed search's region) unreachable."""
     for q in range(k):
@@ -420,7 +421,7 @@ def mark_unreachable(know: NDArray[np.uint8], queue: NDArray[np.int32], k: int) 
             know[i] = _UNREACHABLE
 
 
-@njit(cache=True)
+@jit
 def nearest_unknown_path(
     know: NDArray[np.uint8],
     h: int,
@@ -567,7 +568,7 @@ def nearest_unknown_path(
 FRONTIER_BUCKET = 16  # cells per side of a bucket of the frontier index
 
 
-@njit(cache=True)
+@jit
 def frontier_new(
     h: int, w: int, capacity: int
 ) -> tuple[NDArray[np.int32], NDArray[np.int32], NDArray[np.int32], NDArray[np.int64]]:
@@ -588,7 +589,7 @@ def frontier_new(
     return head, np.empty(cap, np.int32), np.empty(cap, np.int32), meta
 
 
-@njit(cache=True, inline="always")
+@jit
 def frontier_add(
     head: NDArray[np.int32],
     nxt: NDArray[np.int32],
@@ -608,7 +609,7 @@ def frontier_add(
     meta[0] = k + 1
 
 
-@njit(cache=True)
+@jit
 def frontier_reserve(
     nxt: NDArray[np.int32], cell: NDArray[np.int32], meta: NDArray[np.int64], extra: int
 ) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
@@ -623,12 +624,13 @@ def frontier_reserve(
     cap = max(2 * nxt.shape[0], k + extra)
     n2 = np.empty(cap, np.int32)
     c2 = np.empty(cap, np.int32)
-    n2[:k] = nxt[:k]
-    c2[:k] = cell[:k]
+    for q in range(k):
+        n2[q] = nxt[q]
+        c2[q] = cell[q]
     return n2, c2
 
 
-@njit(cache=True)
+@jit
 def frontier_within(
     know: NDArray[np.uint8],
     head: NDArray[np.int32],
@@ -703,7 +705,7 @@ def frontier_within(
     return count, best
 
 
-@njit(cache=True, inline="always")
+@jit
 def _box_h(box: NDArray[np.int64], r: int, c: int) -> int:
     best = 2147483647
     for b in range(4):
@@ -716,7 +718,7 @@ def _box_h(box: NDArray[np.int64], r: int, c: int) -> int:
     return best
 
 
-@njit(cache=True)
+@jit
 def nearest_goal_astar(
     know: NDArray[np.uint8],
     h: int,
@@ -927,7 +929,7 @@ def nearest_goal_astar(
     return best, length
 
 
-@njit(cache=True)
+@jit
 def nearest_frontier_path(
     know: NDArray[np.uint8],
     h: int,

@@ -60,10 +60,10 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from gridcover import knowledge as K
+from gridcover._jit import jit
 from gridcover.planners._search import (
     frontier_add,
     frontier_new,
@@ -109,7 +109,7 @@ def flow_layout(h: int, w: int, start: tuple[int, int]) -> tuple[int, int, bool,
     return r0, nlanes, flipv, fliph, nlanes * (w + 1) - 1
 
 
-@njit(cache=True, inline="always")
+@jit
 def _flow_cell(k: int, h: int, w: int, r0: int, flipv: bool, fliph: bool) -> int:
     lane = k // (w + 1)
     pos = k - lane * (w + 1)
@@ -138,7 +138,7 @@ def flow_path(h: int, w: int, start: tuple[int, int] = (0, 0)) -> NDArray[np.int
     return np.stack([flat // w, flat % w], axis=1)
 
 
-@njit(cache=True, inline="always")
+@jit
 def _plan_blocked(know: NDArray[np.uint8], plan: NDArray[np.int32], frm: int, to: int) -> bool:
     for q in range(frm, to):
         k = know[plan[q]]
@@ -151,7 +151,7 @@ def _plan_blocked(know: NDArray[np.uint8], plan: NDArray[np.int32], frm: int, to
 _N, _CUR, _K, _PREV, _PHASE, _U, _NEED = range(7)
 
 
-@njit(cache=True, inline="always")
+@jit
 def _walk(
     truth: NDArray[np.uint8],
     know: NDArray[np.uint8],
@@ -191,7 +191,7 @@ def _walk(
     return status
 
 
-@njit(cache=True)
+@jit
 def _phases(
     truth: NDArray[np.uint8],
     know: NDArray[np.uint8],
@@ -300,7 +300,7 @@ def _phases(
     return RUN_OK
 
 
-@njit(cache=True)
+@jit
 def _sweep_nearest(
     truth: NDArray[np.uint8],
     know: NDArray[np.uint8],
@@ -349,7 +349,7 @@ def _sweep_nearest(
     return path, kinds, RUN_OK
 
 
-@njit(cache=True)
+@jit
 def _index_frontier(
     know: NDArray[np.uint8],
     h: int,
@@ -364,7 +364,7 @@ def _index_frontier(
             frontier_add(head, nxt, cell, meta, w, i)
 
 
-@njit(cache=True)
+@jit
 def _sweep_trip(
     truth: NDArray[np.uint8],
     know: NDArray[np.uint8],
@@ -418,7 +418,7 @@ def _sweep_trip(
     return status
 
 
-@njit(cache=True, inline="always")
+@jit
 def _next_to_free(know: NDArray[np.uint8], h: int, w: int, i: int) -> bool:
     r = i // w
     c = i - r * w
@@ -430,7 +430,7 @@ def _next_to_free(know: NDArray[np.uint8], h: int, w: int, i: int) -> bool:
     )
 
 
-@njit(cache=True, inline="always")
+@jit
 def _index_unknown_around(
     know: NDArray[np.uint8],
     h: int,
@@ -454,7 +454,7 @@ def _index_unknown_around(
         frontier_add(head, nxt, cell, meta, w, i + w)
 
 
-@njit(cache=True)
+@jit
 def _tracc_kernel(
     truth: NDArray[np.uint8],
     h: int,
