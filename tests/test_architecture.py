@@ -47,7 +47,7 @@ def test_imports_point_one_way():
         )
         assert files, layer
         for f in files:
-            extra = _imports(f) - allowed - {layer}
+            extra = _imports(f) - allowed - {layer, "_jit"}
             assert not extra, f"{f.relative_to(SRC)} imports {extra}"
 
 

@@ -12,7 +12,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any, TypeVar, cast
 
 from numba import njit
 
@@ -23,5 +23,4 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 def jit(fn: F) -> F:
     """Compile ``fn`` with gridcover's options (see the module docstring)."""
-    out: F = njit(cache=True, error_model="numpy", nogil=True)(fn)
-    return out
+    return cast(F, njit(cache=True, error_model="numpy", nogil=True)(fn))
