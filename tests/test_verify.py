@@ -83,3 +83,19 @@ def test_verifier_agrees_with_metrics_on_random_maps():
         v = gridcover.verify(g, r)
         assert v.ok, str(v)
         assert v.sensed == r.metrics["sensed"] and v.sensable == r.metrics["sensable"]
+
+
+def test_a_teleport_enters_an_unsensed_cell():
+    g = Grid(np.zeros((4, 4), np.uint8))
+    v = gridcover.verify(g, {"path": [[0, 0], [2, 2], [2, 3]]})
+    assert not v.ok
+    assert any("(2, 2) entered at step 1 before it was sensed" in r for r in v.reasons)
+    assert any("4-neighbour" in r for r in v.reasons)
+
+
+def test_duplicate_and_off_grid_claims_are_caught(fig3):
+    g, d = fig3
+    v = gridcover.verify(g, dict(d, obstacles_found=[[0, 4], [0, 4]]))
+    assert any("listed twice" in r for r in v.reasons)
+    v = gridcover.verify(g, dict(d, unsensed=[[99, 0]]))
+    assert any("off the grid" in r for r in v.reasons)

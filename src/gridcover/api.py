@@ -8,7 +8,7 @@ from numpy.typing import ArrayLike
 
 from gridcover.grid import Cell, Grid, as_grid
 from gridcover.result import CoverageResult
-from gridcover.sim import simulate
+from gridcover.sim import Progress, simulate
 
 __all__ = ["cover"]
 
@@ -19,6 +19,7 @@ def cover(
     planner: str = "tracc",
     *,
     budget: int | None = None,
+    progress: Progress | None = None,
     **params: Any,
 ) -> CoverageResult:
     """Cover ``grid`` from ``start`` with ``planner`` and return the result.
@@ -36,6 +37,10 @@ def cover(
     budget
         Largest number of moves; a run that reaches it stops with status
         ``"budget_exhausted"``. ``None`` means no limit.
+    progress
+        ``progress(phase, done, total)``, called about ten times a second from the thread
+        that called :func:`cover` while the compiled run goes on in another (``total`` may
+        be ``None``). For progress bars; ``None`` (default) runs in the calling thread.
     **params
         The planner's declared parameters (``gridcover planners`` lists them).
 
@@ -48,4 +53,4 @@ def cover(
     """
     g = as_grid(grid)
     s = g.default_start() if start is None else g.check_start(start)
-    return simulate(g, s, planner, params, budget)  # type: ignore[no-any-return]
+    return simulate(g, s, planner, params, budget, progress)  # type: ignore[no-any-return]

@@ -7,6 +7,8 @@ Every error gridcover raises on purpose is printed as one line,
 from __future__ import annotations
 
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +21,45 @@ __all__ = ["main"]
 
 DEFAULT_SCENARIO = "paper-fig4"
 ID_LIST_MAX_CELLS = 400
+PROGRESS_MIN_CELLS = 250_000  # fields from this size up show a progress bar
+
+
+@contextmanager
+def _progress_bar(enabled: bool) -> Iterator[Any]:
+    """A rich progress bar on standard error, as a ``progress(phase, done, total)`` callback."""
+    if not enabled:
+        yield None
+        return
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        SpinnerColumn,
+        TextColumn,
+        TimeElapsedColumn,
+    )
+
+    console = Console(stderr=True)
+    with Progress(
+        SpinnerColumn(),
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    ) as bar:
+        tasks: dict[str, Any] = {}
+
+        def update(phase: str, done: int, total: int | None) -> None:
+            if phase not in tasks:
+                for t in tasks.values():
+                    bar.update(t, completed=bar.tasks[t].total or bar.tasks[t].completed)
+                tasks[phase] = bar.add_task(phase, total=total)
+            bar.update(tasks[phase], completed=done, total=total)
+
+        yield update
 
 
 def _load(map_path: str | None, scenario: str | None) -> tuple[Grid, str]:
@@ -141,8 +182,11 @@ def run(
                 "C1" if s == (0, 0) else "nearest the top-left corner in the largest free component"
             )
         )
-    result = cover(grid, start=s, planner=planner, budget=budget, **given)
-    verdict = verify(grid, result)
+    with _progress_bar(grid.size >= PROGRESS_MIN_CELLS and not quiet) as progress:
+        result = cover(grid, start=s, planner=planner, budget=budget, progress=progress, **given)
+        if progress:
+            progress("verifying", 0, None)
+        verdict = verify(grid, result)
     to_stdout = json_out == "-"
 
     def echo(message: str) -> None:

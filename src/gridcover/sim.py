@@ -13,7 +13,9 @@ The whole run stays inside compiled code: no Python object per cell or per step.
 
 from __future__ import annotations
 
+import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -34,10 +36,12 @@ __all__ = [
     "STEP_FLOW",
     "STEP_START",
     "STEP_SWEEP",
+    "Progress",
     "RawTrace",
     "enter",
     "grow_trace",
     "new_trace",
+    "run_kernel",
     "simulate",
 ]
 
@@ -111,6 +115,35 @@ def enter(
     return n + 1
 
 
+#: ``progress(phase, done, total)``: a planner's report of how far it is (total may be None).
+Progress = Callable[[str, int, "int | None"], None]
+
+
+def run_kernel(
+    fn: Callable[..., Any], args: tuple[Any, ...], report: Callable[[], None] | None
+) -> Any:
+    """Call the compiled ``fn(*args)``; with ``report``, from a worker thread while this
+    thread calls ``report()`` every 0.1 s (the kernels release the GIL)."""
+    if report is None:
+        return fn(*args)
+    box: dict[str, Any] = {}
+
+    def target() -> None:
+        try:
+            box["out"] = fn(*args)
+        except BaseException as e:  # pragma: no cover - re-raised below
+            box["err"] = e
+
+    worker = threading.Thread(target=target, name="gridcover-kernel", daemon=True)
+    worker.start()
+    while worker.is_alive():
+        worker.join(0.1)
+        report()
+    if "err" in box:
+        raise box["err"]
+    return box["out"]
+
+
 class RawTrace:
     """What a planner kernel hands back: flat path, step kinds, raw status, and extras."""
 
@@ -135,6 +168,7 @@ def simulate(
     planner: str,
     params: dict[str, Any],
     budget: int | None = None,
+    progress: Progress | None = None,
 ) -> Any:
     """Run ``planner`` on ``grid`` from ``start``; return a :class:`CoverageResult`.
 
@@ -149,7 +183,26 @@ def simulate(
     truth = np.ascontiguousarray(grid.cells).reshape(-1)
     h, w = grid.shape
     lim = -1 if budget is None else int(budget)
+    run = spec.load()
+    _warm(spec.name, run, values)
     t0 = time.perf_counter()
-    raw: RawTrace = spec.load()(truth, h, w, start[0] * w + start[1], values, lim)
+    if progress is None:
+        raw: RawTrace = run(truth, h, w, start[0] * w + start[1], values, lim)
+    else:
+        raw = run(truth, h, w, start[0] * w + start[1], values, lim, progress=progress)
     seconds = time.perf_counter() - t0
+    if progress is not None:
+        progress("metrics", 0, None)
     return build_result(grid, start, spec, values, raw, seconds)
+
+
+_WARMED: set[str] = set()
+
+
+def _warm(name: str, run: Callable[..., Any], params: dict[str, Any]) -> None:
+    """Compile (or load from the disk cache) ``run``'s kernels on a 1x1 field, once per
+    process, so the ``seconds`` metric times the run and not the compiler."""
+    if name in _WARMED:
+        return
+    run(np.zeros(1, np.uint8), 1, 1, 0, params, -1)
+    _WARMED.add(name)

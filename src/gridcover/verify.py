@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage
 
 from gridcover.grid import FREE, OBSTACLE, OUTSIDE, Grid, as_grid
@@ -55,9 +55,25 @@ def _get(result: Any, key: str) -> Any:
     return getattr(result, key, None)
 
 
-def _cellset(a: Any) -> set[tuple[int, int]]:
-    arr = np.asarray(a if a is not None else [], dtype=np.int64).reshape(-1, 2)
-    return {(int(r), int(c)) for r, c in arr}
+def _compare_cells(claim: NDArray[Any], want: NDArray[np.bool_]) -> str:
+    """'' if the ``(k, 2)`` cells of ``claim`` are exactly the true cells of ``want``, else
+    what differs (vectorised: no Python object per cell)."""
+    h, w = want.shape
+    c = np.asarray(claim, dtype=np.int64).reshape(-1, 2)
+    ok = (c[:, 0] >= 0) & (c[:, 0] < h) & (c[:, 1] >= 0) & (c[:, 1] < w)
+    if not ok.all():
+        return f"{int((~ok).sum())} cells off the grid, e.g. {tuple(c[~ok][0].tolist())}"
+    got = np.zeros((h, w), bool)
+    got[c[:, 0], c[:, 1]] = True
+    dupes = len(c) - int(got.sum())
+    extra = got & ~want
+    missing = want & ~got
+    if not extra.any() and not missing.any() and dupes == 0:
+        return ""
+    ex = [tuple(x) for x in np.argwhere(extra)[:3].tolist()]
+    mi = [tuple(x) for x in np.argwhere(missing)[:3].tolist()]
+    out = f"{int(extra.sum())} extra {ex}, {int(missing.sum())} missing {mi}"
+    return out + (f", {dupes} listed twice" if dupes else "")
 
 
 def verify(
@@ -117,22 +133,29 @@ def verify(
             f"{int((step != 1).sum())} steps are not to a 4-neighbour, first at step {k + 1}: "
             f"{tuple(path[k].tolist())} -> {tuple(path[k + 1].tolist())}"
         )
-    # sensed before entered: first time each cell is in a footprint vs first time entered
-    flat = path[:, 0] * w + path[:, 1]
+    # sensed before entered. A cell is sensed from itself and its 4 neighbours, so the first
+    # time it is sensed is the earliest first entry among those five cells; a cell entered at
+    # step k (other than the start) must have a neighbour entered before k.
+    idx_t = np.int32 if len(path) < 2**31 - 1 and h * w < 2**31 else np.int64
+    flat = path[:, 0].astype(idx_t) * w + path[:, 1]
     n = len(flat)
-    big = np.iinfo(np.int64).max
-    first_sensed = np.full(h * w, big, np.int64)
-    t = np.arange(n, dtype=np.int64)
-    for dr, dc in ((0, 0), (-1, 0), (1, 0), (0, -1), (0, 1)):
-        rr, cc = path[:, 0] + dr, path[:, 1] + dc
-        ok = (rr >= 0) & (rr < h) & (cc >= 0) & (cc < w)
-        np.minimum.at(first_sensed, rr[ok] * w + cc[ok], t[ok])
-    entered_cells, first_entry = np.unique(flat, return_index=True)
-    early = (first_sensed[entered_cells] >= first_entry) & (entered_cells != flat[0])
+    never = np.iinfo(idx_t).max
+    entered_cells, first_idx = np.unique(flat, return_index=True)
+    first = np.full(h * w, never, idx_t)
+    first[entered_cells] = first_idx
+    first2 = first.reshape(h, w)
+    nb = np.full((h, w), never, idx_t)  # earliest first entry among the 4 neighbours
+    np.minimum(nb[1:], first2[:-1], out=nb[1:])
+    np.minimum(nb[:-1], first2[1:], out=nb[:-1])
+    np.minimum(nb[:, 1:], first2[:, :-1], out=nb[:, 1:])
+    np.minimum(nb[:, :-1], first2[:, 1:], out=nb[:, :-1])
+    early = (first2 != never) & (nb >= first2)
+    early.reshape(-1)[flat[0]] = False
     if early.any():
-        k = int(first_entry[early].min())
+        k = int(first2[early].min())
         reasons.append(f"cell {tuple(path[k].tolist())} entered at step {k} before it was sensed")
-    sensed = (first_sensed < big).reshape(h, w)
+    sensed = (first2 != never) | (nb != never)
+    del first, first2, nb, early
     inside = truth != OUTSIDE
     s0 = (int(path[0, 0]), int(path[0, 1]))
     lab, _ = ndimage.label(truth == FREE, _CROSS)
@@ -156,14 +179,9 @@ def verify(
         claim = _get(result, key)
         if claim is None:
             continue
-        want = {(int(r), int(c)) for r, c in np.argwhere(mask)}
-        got = _cellset(claim)
-        if want != got:
-            extra, missing = sorted(got - want)[:3], sorted(want - got)[:3]
-            reasons.append(
-                f"{key} differs from what the path senses: {len(got - want)} extra {extra}, "
-                f"{len(want - got)} missing {missing}"
-            )
+        why = _compare_cells(np.asarray(claim), mask)
+        if why:
+            reasons.append(f"{key} differs from what the path senses: {why}")
     status = _get(result, "status")
     if status == "complete" and covered != n_sensable:
         reasons.append(

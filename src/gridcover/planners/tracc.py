@@ -84,9 +84,11 @@ from gridcover.sim import (
     STEP_START,
     STEP_SWEEP,
     RawTrace,
+    Progress,
     enter,
     grow_trace,
     new_trace,
+    run_kernel,
 )
 
 __all__ = ["flow_layout", "flow_path", "run"]
@@ -249,6 +251,8 @@ def _phases(
             sense_cross(truth, know, h, w, t)
             prev = k
             k += 1
+            if k & 4095 == 0:  # for a progress report from another thread
+                st[_K] = k
             continue
         m = shortest_path(know, h, w, cur, t, lab, queue, ctr)
         if m < 0:
@@ -262,6 +266,7 @@ def _phases(
         prev = -1
         st[_N] = n
         st[_CUR] = cur
+        st[_K] = k
         status = _walk(truth, know, h, w, path, kinds, st, queue, m, STEP_DETOUR, -1, budget)
         n = st[_N]
         cur = st[_CUR]
@@ -467,6 +472,7 @@ def _tracc_kernel(
     sweep_list: bool,
     budget: int,
     capacity: int,
+    st: NDArray[np.int64],
 ) -> tuple[NDArray[np.int32], NDArray[np.uint8], int, int, NDArray[np.int64]]:
     n_cells = h * w
     know = np.zeros(n_cells, np.uint8)
@@ -475,7 +481,6 @@ def _tracc_kernel(
     path[0] = start
     kinds[0] = STEP_START
     sense_cross(truth, know, h, w, start)
-    st = np.zeros(7, np.int64)
     st[_N] = 1
     st[_CUR] = start
     st[_PREV] = -1  # index of the flow cell the agent stands on, or -1
@@ -509,22 +514,31 @@ def _tracc_kernel(
 
 
 def run(
-    truth: NDArray[np.uint8], h: int, w: int, start: int, params: dict[str, Any], budget: int
+    truth: NDArray[np.uint8],
+    h: int,
+    w: int,
+    start: int,
+    params: dict[str, Any],
+    budget: int,
+    progress: Progress | None = None,
 ) -> RawTrace:
-    """Run TRACC; ``truth`` is only handed to the simulator's sensor."""
+    """Run TRACC; ``truth`` is only handed to the simulator's sensor.
+
+    With ``progress``, the compiled kernel runs in a worker thread (it releases the GIL)
+    and ``progress(phase, done, total)`` is called about ten times a second.
+    """
     r0, _, flipv, fliph, nflow = flow_layout(h, w, divmod(start, w))
-    path, kinds, n, status, ctr = _tracc_kernel(
-        truth,
-        h,
-        w,
-        start,
-        r0,
-        flipv,
-        fliph,
-        nflow,
-        params["sweep"] == "list",
-        budget,
-        nflow + nflow // 4 + 16,
-    )
+    st = np.zeros(8, np.int64)
+    args = (truth, h, w, start, r0, flipv, fliph, nflow, params["sweep"] == "list", budget,
+            nflow + nflow // 4 + 16, st)
+
+    def report() -> None:
+        if progress is not None:
+            if st[_PHASE] == 0:
+                progress("flow path", int(st[_K]), nflow)
+            else:
+                progress("unchecked cells", int(st[_N]) - 1, None)
+
+    path, kinds, n, status, ctr = run_kernel(_tracc_kernel, args, report if progress else None)
     stats = {"searches": int(ctr[1]), "labelled": int(ctr[2])}
     return RawTrace(path[:n], kinds[:n], status, stats)
