@@ -27,7 +27,7 @@ def test_run_without_arguments_runs_fig4(capsys):
     assert "scenario paper-fig4" in out
     assert "start: C1 = (0,0)" in out
     assert "traversal (79 cells): C1 C2 C3 C4 C15 C16 C17 C6" in out
-    assert "not scanned (1): C41 (blocked)" in out
+    assert "not scanned (1, 1 blocked): C41 (blocked)" in out
     assert "obstacles found (8): C5 " in out
     assert "verifier: verified" in out
 
@@ -155,3 +155,33 @@ def test_installed_command_fails_without_traceback(tmp_path):
         [sys.executable, "-m", "gridcover", "--help"], capture_output=True, text=True, timeout=120
     )
     assert p.returncode == 0 and "run" in p.stdout and "scenarios" in p.stdout
+
+
+def test_out_npz_and_json_and_verify_command(capsys, tmp_path):
+    npz, js = tmp_path / "r.npz", tmp_path / "r.json"
+    assert cli(capsys, "run", "--scenario", "paper-fig5", "--out", str(npz))[0] == 0
+    assert cli(capsys, "run", "--scenario", "paper-fig5", "--out", str(js))[0] == 0
+    import gridcover
+
+    a, b = gridcover.read_result(npz), gridcover.read_result(js)
+    assert a["path"].tolist() == b["path"]
+    assert {k: v for k, v in a["metrics"].items() if k != "seconds"} == {
+        k: v for k, v in b["metrics"].items() if k != "seconds"
+    }
+    m = tmp_path / "fig5.txt"
+    gridcover.write_text(gridcover.get_scenario("paper-fig5").grid(), m)
+    code, out, _ = cli(capsys, "verify", str(m), str(npz))
+    assert code == 0 and "verified" in out
+    wrong = tmp_path / "other.txt"
+    wrong.write_text("S" + "." * 10 + "\n" + "\n".join(["." * 11] * 10) + "\n")
+    code, out, _ = cli(capsys, "verify", str(wrong), str(npz))
+    assert code == 1 and "NOT verified" in out
+    code, _, err = cli(capsys, "verify", str(m), str(m))
+    assert code == 2 and "not a gridcover result" in err
+
+
+def test_bad_output_names_fail_before_the_run(capsys):
+    code, out, err = cli(capsys, "run", "--out", "r.csv")
+    assert code == 2 and "must end in .json or .npz" in err and out == ""
+    code, out, err = cli(capsys, "run", "--plot", "f.txt")
+    assert code == 2 and "must end in .png" in err

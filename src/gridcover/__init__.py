@@ -18,7 +18,7 @@ from gridcover.errors import (
 from gridcover.grid import FREE, OBSTACLE, OUTSIDE, Grid, as_grid, cell_id, parse_cell
 from gridcover.io.text import read_text, write_text
 from gridcover.planners import PlannerSpec, get_planner, planner_names
-from gridcover.result import CoverageResult
+from gridcover.result import CoverageResult, read_result
 from gridcover.scenarios import get_scenario, scenario_names
 from gridcover.verify import Verdict, verify
 
@@ -46,6 +46,7 @@ __all__ = [
     "get_scenario",
     "parse_cell",
     "planner_names",
+    "read_result",
     "read_text",
     "scenario_names",
     "verify",

@@ -134,6 +134,12 @@ def cli() -> None:
     help="Write the result as JSON (gridcover.result/1); - for stdout.",
 )
 @click.option(
+    "--out",
+    "out_file",
+    metavar="FILE.json|FILE.npz",
+    help="Write the result: streamed JSON, or the compact binary .npz (docs/formats.md).",
+)
+@click.option(
     "--plot", "plot_out", metavar="FILE.png", help="Draw the result like the paper's figures."
 )
 @click.option(
@@ -152,6 +158,7 @@ def run(
     params: tuple[str, ...],
     budget: int | None,
     json_out: str | None,
+    out_file: str | None,
     plot_out: str | None,
     ids: str,
     quiet: bool,
@@ -166,6 +173,11 @@ def run(
     from gridcover.planners import get_planner
     from gridcover.verify import verify
 
+    # check every option before the run, so no work is lost to a typo
+    if out_file and not out_file.endswith((".json", ".npz")):
+        raise GridcoverError(f"--out {out_file}: the file name must end in .json or .npz")
+    if plot_out and not plot_out.lower().endswith((".png", ".svg", ".pdf")):
+        raise GridcoverError(f"--plot {plot_out}: the file name must end in .png, .svg or .pdf")
     grid, source = _load(map_path, scenario)
     spec = get_planner(planner)
     given = _params(params)
@@ -207,20 +219,25 @@ def run(
             echo(f"traversal ({len(result.path)} cells): {_fmt_cells(result.path, w, style)}")
         else:
             echo(f"traversal: {len(result.path)} cells (list them with --json)")
+        listed = 200 if h * w <= 100 * ID_LIST_MAX_CELLS else 20  # cells named per list
+        found = result.obstacles_found
         echo(
-            f"obstacles found ({len(result.obstacles_found)}): "
-            + (_fmt_cells(result.obstacles_found[:200], w, style) or "none")
-            + (" ..." if len(result.obstacles_found) > 200 else "")
+            f"obstacles found ({len(found)}): "
+            + (_fmt_cells(found[:listed], w, style) or "none")
+            + (" ..." if len(found) > listed else "")
         )
-        blocked = {(int(r), int(c)) for r, c in result.blocked}
-        uns = [(int(r), int(c)) for r, c in result.unsensed]
-        if uns:
+        uns = result.unsensed
+        if len(uns):
+            blocked = {(int(r), int(c)) for r, c in result.blocked}
             named = [
-                f"{_fmt_cells([u], w, style)}{' (blocked)' if u in blocked else ''}"
-                for u in uns[:200]
+                _fmt_cells([u], w, style)
+                + (" (blocked)" if (int(u[0]), int(u[1])) in blocked else "")
+                for u in uns[:listed]
             ]
             echo(
-                f"not scanned ({len(uns)}): " + " ".join(named) + (" ..." if len(uns) > 200 else "")
+                f"not scanned ({len(uns)}, {len(blocked)} blocked): "
+                + " ".join(named)
+                + (" ..." if len(uns) > listed else "")
             )
         else:
             echo("not scanned: none")
@@ -236,11 +253,35 @@ def run(
         else:
             result.write_json(json_out)
             echo(f"wrote {json_out}")
+    if out_file:
+        if out_file.endswith(".npz"):
+            result.write_npz(out_file)
+        elif out_file.endswith(".json"):
+            result.write_json(out_file)
+        echo(f"wrote {out_file}")
     if plot_out:
         from gridcover.viz.figure import plot_result
 
         plot_result(result, plot_out)
         echo(f"wrote {plot_out}")
+    if not verdict.ok:
+        sys.exit(1)
+
+
+@cli.command(name="verify")
+@click.argument("map_path", metavar="MAP")
+@click.argument("result_path", metavar="RESULT")
+def verify_cmd(map_path: str, result_path: str) -> None:
+    """Check a saved RESULT (.json or .npz) against MAP with the independent verifier.
+
+    Exits 0 if verified, 1 if not (the reasons are printed), 2 on unreadable input.
+    """
+    from gridcover.result import read_result
+    from gridcover.verify import verify
+
+    grid, _ = _load(map_path, None)
+    verdict = verify(grid, read_result(result_path))
+    click.echo(f"verifier: {verdict}")
     if not verdict.ok:
         sys.exit(1)
 

@@ -20,11 +20,12 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from gridcover._jit import jit
 from gridcover.grid import Cell, Grid
 from gridcover.metrics import summarise
 from gridcover.sim import RUN_BUDGET, RUN_ILLEGAL, RawTrace
 
-__all__ = ["SCHEMA", "STATUSES", "CoverageResult", "build_result"]
+__all__ = ["SCHEMA", "STATUSES", "CoverageResult", "build_result", "read_result"]
 
 SCHEMA = "gridcover.result/1"
 STATUSES = ("complete", "incomplete", "budget_exhausted", "illegal_move")
@@ -87,7 +88,8 @@ class CoverageResult:
         return [f"C{int(r) * w + int(c) + 1}" for r, c in a]
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON-ready dict of the ``gridcover.result/1`` contract."""
+        """The JSON-ready dict of the ``gridcover.result/1`` contract (small results: it
+        builds Python lists; :meth:`write_json` streams instead)."""
         return {
             "schema": SCHEMA,
             "planner": self.planner,
@@ -104,14 +106,99 @@ class CoverageResult:
         }
 
     def write_json(self, dest: str | Path | IO[str]) -> None:
-        """Write the JSON contract to a path or an open text stream."""
+        """Write the JSON contract to a path or an open text stream.
+
+        Streamed: the cell arrays are formatted in compiled chunks, never as Python lists,
+        so a 10⁸-cell run's path is written at tens of MB/s in bounded memory.
+        """
         if isinstance(dest, (str, Path)):
             with open(dest, "w", encoding="utf-8") as f:
-                json.dump(self.to_dict(), f)
-                f.write("\n")
+                self._stream_json(f)
         else:
-            json.dump(self.to_dict(), dest)
-            dest.write("\n")
+            self._stream_json(dest)
+
+    def _stream_json(self, f: IO[str]) -> None:
+        head = {k: v for k, v in self.to_dict_meta().items() if k != "metrics"}
+        f.write(json.dumps(head)[:-1])
+        for key in ("path", "step_kinds", "obstacles_found", "unsensed", "blocked"):
+            f.write(f', "{key}": ')
+            _write_array(f, getattr(self, key))
+        f.write(', "metrics": ' + json.dumps(self.metrics) + "}\n")
+
+    def to_dict_meta(self) -> dict[str, Any]:
+        """The contract's fields other than the cell arrays."""
+        return {
+            "schema": SCHEMA,
+            "planner": self.planner,
+            "params": dict(self.params),
+            "start": [int(self.start[0]), int(self.start[1])],
+            "grid": {"height": self.grid.height, "width": self.grid.width},
+            "status": self.status,
+            "metrics": dict(self.metrics),
+        }
+
+    def write_npz(self, dest: str | Path) -> None:
+        """Write the compact binary form (``.npz``, see ``docs/formats.md``)."""
+        np.savez(
+            dest,
+            meta=np.array(json.dumps(self.to_dict_meta())),
+            path=self.path,
+            step_kinds=self.step_kinds,
+            obstacles_found=self.obstacles_found.astype(np.int32),
+            unsensed=self.unsensed.astype(np.int32),
+            blocked=self.blocked.astype(np.int32),
+        )
+
+
+_CHUNK = 1 << 20
+
+
+@jit
+def _format_ints(a: NDArray[np.int64], pairs: bool, out: NDArray[np.uint8]) -> int:
+    """Write ``a`` (flat) as JSON numbers into ``out``: ``[r,c],[r,c]`` or ``k,k``."""
+    p = 0
+    digits = np.empty(20, np.uint8)
+    n = a.shape[0]
+    for q in range(n):
+        if q > 0:
+            out[p] = 44  # ,
+            p += 1
+        if pairs and q % 2 == 0:
+            out[p] = 91  # [
+            p += 1
+        v = a[q]
+        if v < 0:
+            out[p] = 45  # -
+            p += 1
+            v = -v
+        k = 0
+        while True:
+            digits[k] = 48 + v % 10
+            k += 1
+            v //= 10
+            if v == 0:
+                break
+        for t in range(k - 1, -1, -1):
+            out[p] = digits[t]
+            p += 1
+        if pairs and q % 2 == 1:
+            out[p] = 93  # ]
+            p += 1
+    return p
+
+
+def _write_array(f: IO[str], a: NDArray[Any]) -> None:
+    pairs = a.ndim == 2
+    flat = np.ascontiguousarray(a, dtype=np.int64).reshape(-1)
+    f.write("[")
+    step = _CHUNK * (2 if pairs else 1)
+    buf = np.empty(step * 24, np.uint8)
+    for i in range(0, len(flat), step):
+        if i:
+            f.write(",")
+        m = _format_ints(flat[i : i + step], pairs, buf)
+        f.write(buf[:m].tobytes().decode("ascii"))
+    f.write("]")
 
 
 def build_result(
@@ -149,3 +236,28 @@ def build_result(
         metrics=metrics,
         stats=dict(raw.extras),
     )
+
+
+def read_result(path: str | Path) -> dict[str, Any]:
+    """Read a result written by ``--json`` (``.json``) or ``--out`` (``.npz``) as a dict.
+
+    The cell arrays come back as numpy arrays; the dict is what :func:`gridcover.verify`
+    takes. Raises :class:`~gridcover.errors.GridcoverError` on a file that is not one.
+    """
+    from gridcover.errors import GridcoverError
+
+    p = Path(path)
+    try:
+        if p.suffix == ".npz":
+            with np.load(p, allow_pickle=False) as z:
+                out: dict[str, Any] = json.loads(str(z["meta"]))
+                for key in ("path", "step_kinds", "obstacles_found", "unsensed", "blocked"):
+                    out[key] = z[key]
+        else:
+            with open(p, encoding="utf-8") as f:
+                out = json.load(f)
+    except (OSError, ValueError, KeyError, EOFError) as e:
+        raise GridcoverError(f"{p}: not a gridcover result: {e}") from None
+    if not isinstance(out, dict) or out.get("schema") != SCHEMA:
+        raise GridcoverError(f"{p}: not a {SCHEMA} result")
+    return out

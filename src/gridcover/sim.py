@@ -204,5 +204,7 @@ def _warm(name: str, run: Callable[..., Any], params: dict[str, Any]) -> None:
     process, so the ``seconds`` metric times the run and not the compiler."""
     if name in _WARMED:
         return
-    run(np.zeros(1, np.uint8), 1, 1, 0, params, -1)
+    truth = np.zeros(1, np.uint8)
+    truth.setflags(write=False)  # as a Grid's cells are: numba types read-only arrays apart
+    run(truth, 1, 1, 0, params, -1)
     _WARMED.add(name)

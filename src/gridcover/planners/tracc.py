@@ -529,8 +529,20 @@ def run(
     """
     r0, _, flipv, fliph, nflow = flow_layout(h, w, divmod(start, w))
     st = np.zeros(8, np.int64)
-    args = (truth, h, w, start, r0, flipv, fliph, nflow, params["sweep"] == "list", budget,
-            nflow + nflow // 4 + 16, st)
+    args = (
+        truth,
+        h,
+        w,
+        start,
+        r0,
+        flipv,
+        fliph,
+        nflow,
+        params["sweep"] == "list",
+        budget,
+        nflow + nflow // 4 + 16,
+        st,
+    )
 
     def report() -> None:
         if progress is not None:
