@@ -26,7 +26,10 @@ def random_field(h: int, w: int, seed: int = 0, density: float = 0.2) -> Grid:
     if not 0.0 <= density < 1.0:
         raise InvalidParameterError(f"density {density} must lie in [0, 1)")
     rng = np.random.default_rng(seed)
-    cells = (rng.random((h, w)) < density).astype(np.uint8)
+    cells = np.empty((h, w), np.uint8)
+    step = max(1, (1 << 22) // max(1, w))  # in row blocks: the same numbers as one call,
+    for r in range(0, h, step):  # without a float64 temporary of the whole field
+        cells[r : r + step] = rng.random((min(step, h - r), w)) < density
     cells[0, 0] = FREE
     return Grid(cells, start=(0, 0), name=f"random-{h}x{w}-d{density:g}-s{seed}")
 

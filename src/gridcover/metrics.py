@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from gridcover._jit import jit
 from gridcover.grid import OBSTACLE, OUTSIDE
 
-__all__ = ["Summary", "footprint_mask", "sensable_mask", "summarise"]
+__all__ = ["Summary", "footprint_mask", "precompile", "sensable_mask", "summarise"]
 
 _OBST = OBSTACLE
 _OUT = OUTSIDE
@@ -305,3 +305,10 @@ def sensable_mask(truth: NDArray[np.uint8], start: tuple[int, int]) -> NDArray[n
     comp = np.flatnonzero(fl & _COMP).astype(np.int32)
     out: NDArray[np.bool_] = footprint_mask(comp, (h, w)) & (truth != OUTSIDE)
     return out
+
+
+def precompile() -> None:
+    """Compile (and cache on disk) the summary kernels, on a 1x1 field."""
+    truth = np.zeros((1, 1), np.uint8)
+    truth.setflags(write=False)
+    summarise(truth, (0, 0), np.zeros(1, np.int32), 0.0)

@@ -204,6 +204,14 @@ def _warm(name: str, run: Callable[..., Any], params: dict[str, Any]) -> None:
     process, so the ``seconds`` metric times the run and not the compiler."""
     if name in _WARMED:
         return
+    import importlib
+    import sys
+
+    warm = getattr(
+        sys.modules.get(run.__module__) or importlib.import_module(run.__module__), "warm", None
+    )
+    if warm is not None:
+        warm()  # a planner may compile its parts on both cores when nothing is cached yet
     truth = np.zeros(1, np.uint8)
     truth.setflags(write=False)  # as a Grid's cells are: numba types read-only arrays apart
     run(truth, 1, 1, 0, params, -1)

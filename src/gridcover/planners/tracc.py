@@ -57,6 +57,9 @@ The paper leaves these open; each choice is also listed in ``docs/planners.md``.
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from typing import Any
 
 import numpy as np
@@ -83,15 +86,15 @@ from gridcover.sim import (
     STEP_FLOW,
     STEP_START,
     STEP_SWEEP,
-    RawTrace,
     Progress,
+    RawTrace,
     enter,
     grow_trace,
     new_trace,
     run_kernel,
 )
 
-__all__ = ["flow_layout", "flow_path", "run"]
+__all__ = ["flow_layout", "flow_path", "precompile", "run", "warm"]
 
 _FREE = K.FREE
 _UNKNOWN = K.UNKNOWN
@@ -554,3 +557,52 @@ def run(
     path, kinds, n, status, ctr = run_kernel(_tracc_kernel, args, report if progress else None)
     stats = {"searches": int(ctr[1]), "labelled": int(ctr[2])}
     return RawTrace(path[:n], kinds[:n], status, stats)
+
+
+def _dummy_state() -> tuple[Any, ...]:
+    """Arguments of the kernel's parts for a 1x1 field, typed exactly as a real run's."""
+    truth = np.zeros(1, np.uint8)
+    truth.setflags(write=False)  # a Grid's cells are read-only, and numba types them apart
+    lab, queue, ctr = new_scratch(1)
+    path, kinds = new_trace(16)
+    path[0] = 0
+    st = np.zeros(8, np.int64)
+    st[_N] = 1
+    st[_PHASE] = 1
+    return truth, np.ones(1, np.uint8), lab, queue, ctr, path, kinds, st
+
+
+def precompile(part: str) -> None:
+    """Compile (and cache on disk) one part of the kernel: ``"sweep"`` or ``"phases"``."""
+    truth, know, lab, queue, ctr, path, kinds, st = _dummy_state()
+    if part == "sweep":
+        _sweep_nearest(truth, know, 1, 1, path, kinds, st, lab, queue, ctr, -1)
+    else:
+        _phases(truth, know, 1, 1, path, kinds, st, lab, queue, ctr, 0, False, False, 1, True, -1)
+
+
+def warm() -> None:
+    """Make sure the compiled kernel is ready, compiling on both cores when the disk cache
+    is empty (the first run after an install): a helper process compiles and caches the
+    sweep while this one compiles the flow phase and the metrics. Safe if the helper fails:
+    whatever is not cached is compiled here."""
+    try:
+        cold = not os.path.exists(_tracc_kernel._cache._cache_file._index_path)  # type: ignore[attr-defined]
+    except AttributeError:  # numba internals moved: just compile here
+        cold = False
+    if not cold:
+        return
+    helper = subprocess.Popen(
+        [sys.executable, "-c", "from gridcover.planners import tracc; tracc.precompile('sweep')"],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    precompile("phases")
+    from gridcover.metrics import precompile as precompile_metrics
+
+    precompile_metrics()
+    try:
+        helper.wait(timeout=300)
+    except subprocess.TimeoutExpired:  # pragma: no cover - a stuck helper: compile here
+        helper.kill()

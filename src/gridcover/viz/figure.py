@@ -21,7 +21,13 @@ from gridcover.sim import STEP_FLOW
 
 __all__ = ["DETAIL_MAX_CELLS", "plot_result"]
 
-DETAIL_MAX_CELLS = 900
+DETAIL_MAX_CELLS = 900  #: up to this many cells: ids, circles and arrows, like the paper
+LINE_MAX_STEPS = 200_000  #: up to this many steps the path is a line, else coloured cells
+RASTER_MAX_PX = 2000  #: larger fields are reduced to at most this many cells a side
+
+# when a block of cells becomes one pixel, the most telling state wins
+_PRIORITY = np.array([6, 1, 2, 5, 4, 0, 3], np.uint8)  # state -> rank
+_BY_RANK = np.argsort(_PRIORITY).astype(np.uint8)  # rank -> state
 FLOW_COLOUR = "#1f5fd6"
 DIVERTED_COLOUR = "#1a9e3a"
 
@@ -52,27 +58,41 @@ def plot_result(
     truth = grid.cells
     flat = result.path[:, 0].astype(np.int64) * w + result.path[:, 1]
     sensed = footprint_mask(flat.astype(np.int32), (h, w))
-    # 0 unsensed, 1 sensed free, 2 visited, 3 obstacle (found), 4 obstacle (not found), 5 outside
+    detail = h * w <= DETAIL_MAX_CELLS
+    kinds = result.step_kinds
+    lines_ok = len(result.path) <= LINE_MAX_STEPS
+    # 0 unsensed, 1 sensed free, 2 visited on the flow path, 3 obstacle found,
+    # 4 obstacle not found, 5 outside, 6 visited by a diverted path
     state = np.where(sensed, 1, 0).astype(np.uint8)
-    visited = np.zeros((h, w), bool)
-    visited[result.path[:, 0], result.path[:, 1]] = True
-    state[visited] = 2
+    visited = np.zeros(h * w, np.uint8)
+    if lines_ok:
+        visited[flat] = 2
+    else:  # the path itself is drawn as cells: flow cells blue, diverted ones green
+        visited[flat[kinds != STEP_FLOW]] = 6
+        visited[flat[kinds == STEP_FLOW]] = 2
+    v2 = visited.reshape(h, w)
+    state[v2 > 0] = v2[v2 > 0]
+    del visited, v2
     state[(truth == OBSTACLE) & sensed] = 3
     state[(truth == OBSTACLE) & ~sensed] = 4
     state[truth == OUTSIDE] = 5
-    cmap = ListedColormap(["#f4c7c3", "#eef3fb", "#cfe0f7", "#4a4a4a", "#9a9a9a", "#ffffff"])
+    factor = 1 if detail else max(1, -(-max(h, w) // RASTER_MAX_PX))
+    if factor > 1:
+        state = _reduce(state, factor)
+    colours = ["#f4c7c3", "#eef3fb", "#cfe0f7", "#4a4a4a", "#9a9a9a", "#ffffff", "#bfe3c6"]
+    if not lines_ok:
+        colours[2], colours[6] = FLOW_COLOUR, DIVERTED_COLOUR
+    cmap = ListedColormap(colours)
     fig, ax = _figure(h, w)
     ax.imshow(
         state,
         cmap=cmap,
         vmin=0,
-        vmax=5,
+        vmax=6,
         interpolation="nearest",
         origin="upper",
         extent=(-0.5, w - 0.5, h - 0.5, -0.5),
     )
-    detail = h * w <= DETAIL_MAX_CELLS
-    kinds = result.step_kinds
     if detail:
         ax.set_xticks(np.arange(-0.5, w, 1), minor=True)
         ax.set_yticks(np.arange(-0.5, h, 1), minor=True)
@@ -123,7 +143,7 @@ def plot_result(
                     "mutation_scale": 9,
                 },
             )
-    else:
+    elif lines_ok:
         pts = result.path[:, ::-1].astype(np.float32)
         segs = np.stack([pts[:-1], pts[1:]], axis=1)
         colours = np.where(
@@ -132,9 +152,10 @@ def plot_result(
         lw = max(0.2, min(1.2, 300 / max(h, w)))
         lines = LineCollection(segs, colors=colours, linewidths=lw, zorder=5)  # type: ignore[arg-type]
         ax.add_collection(lines)
+    if not detail:
         ax.set_xticks([])
         ax.set_yticks([])
-    for r, c in result.blocked:
+    for r, c in result.blocked[: 2000 if detail else 0]:
         ax.plot([c - 0.4, c + 0.4], [r - 0.4, r + 0.4], color="#c0392b", lw=2.2, zorder=6)
         ax.plot([c - 0.4, c + 0.4], [r + 0.4, r - 0.4], color="#c0392b", lw=2.2, zorder=6)
     (sr, sc), (er, ec) = result.start, result.end
@@ -168,6 +189,10 @@ def plot_result(
         f"coverage {m['coverage']:.2%}, {len(result.blocked)} blocked",
         fontsize=10,
     )
+    if factor > 1:
+        ax.set_xlabel(
+            f"each pixel: {factor}x{factor} cells, the most telling state shown", fontsize=8
+        )
     handles = [
         Line2D([0], [0], color=FLOW_COLOUR, lw=2, label="flow path"),
         Line2D([0], [0], color=DIVERTED_COLOUR, lw=2, label="diverted path"),
@@ -183,6 +208,17 @@ def plot_result(
     fig.tight_layout()
     fig.savefig(dest, dpi=150 if detail else 200)
     plt.close(fig)
+
+
+def _reduce(state: np.ndarray, k: int) -> np.ndarray:
+    """``state`` in k x k blocks, each the highest-priority state in it (unsensed first)."""
+    h, w = state.shape
+    hh, ww = -(-h // k), -(-w // k)
+    pad = np.full((hh * k, ww * k), 5, np.uint8)  # outside
+    pad[:h, :w] = _PRIORITY[state]
+    ranks = pad.reshape(hh, k, ww, k).max(axis=(1, 3))
+    out: np.ndarray = _BY_RANK[ranks]
+    return out
 
 
 def _rgba(colour: str) -> tuple[float, float, float, float]:
