@@ -16,9 +16,9 @@ ALLOWED = {
     "knowledge": set(),
     "sensors": {"knowledge"},
     "planners": {"errors", "knowledge", "sensors", "sim", "planners"},
-    "sim": {"knowledge", "grid", "planners", "result"},
+    "sim": {"knowledge", "grid", "planners", "result", "metrics"},
     "metrics": {"grid"},
-    "result": {"grid", "metrics", "sim"},
+    "result": {"errors", "grid", "metrics", "sim"},
     "verify": {"grid"},
 }
 

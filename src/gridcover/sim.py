@@ -210,8 +210,10 @@ def _warm(name: str, run: Callable[..., Any], params: dict[str, Any]) -> None:
     warm = getattr(
         sys.modules.get(run.__module__) or importlib.import_module(run.__module__), "warm", None
     )
-    if warm is not None:
-        warm()  # a planner may compile its parts on both cores when nothing is cached yet
+    if warm is not None:  # a planner may compile on both cores when nothing is cached yet
+        from gridcover.metrics import precompile
+
+        warm(precompile)
     truth = np.zeros(1, np.uint8)
     truth.setflags(write=False)  # as a Grid's cells are: numba types read-only arrays apart
     run(truth, 1, 1, 0, params, -1)

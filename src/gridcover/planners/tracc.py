@@ -60,6 +60,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -561,15 +562,15 @@ def run(
 
 def _dummy_state() -> tuple[Any, ...]:
     """Arguments of the kernel's parts for a 1x1 field, typed exactly as a real run's."""
-    truth = np.zeros(1, np.uint8)
-    truth.setflags(write=False)  # a Grid's cells are read-only, and numba types them apart
+    dummy = np.zeros(1, np.uint8)
+    dummy.setflags(write=False)  # a Grid's cells are read-only, and numba types them apart
     lab, queue, ctr = new_scratch(1)
     path, kinds = new_trace(16)
     path[0] = 0
     st = np.zeros(8, np.int64)
     st[_N] = 1
     st[_PHASE] = 1
-    return truth, np.ones(1, np.uint8), lab, queue, ctr, path, kinds, st
+    return dummy, np.ones(1, np.uint8), lab, queue, ctr, path, kinds, st
 
 
 def precompile(part: str) -> None:
@@ -581,11 +582,11 @@ def precompile(part: str) -> None:
         _phases(truth, know, 1, 1, path, kinds, st, lab, queue, ctr, 0, False, False, 1, True, -1)
 
 
-def warm() -> None:
+def warm(also: Callable[[], None] | None = None) -> None:
     """Make sure the compiled kernel is ready, compiling on both cores when the disk cache
     is empty (the first run after an install): a helper process compiles and caches the
-    sweep while this one compiles the flow phase and the metrics. Safe if the helper fails:
-    whatever is not cached is compiled here."""
+    sweep while this one compiles the flow phase, then ``also()`` (the simulator's own
+    kernels). Safe if the helper fails: whatever is not cached is compiled here."""
     try:
         cold = not os.path.exists(_tracc_kernel._cache._cache_file._index_path)  # type: ignore[attr-defined]
     except AttributeError:  # numba internals moved: just compile here
@@ -599,9 +600,8 @@ def warm() -> None:
         stderr=subprocess.DEVNULL,
     )
     precompile("phases")
-    from gridcover.metrics import precompile as precompile_metrics
-
-    precompile_metrics()
+    if also is not None:
+        also()
     try:
         helper.wait(timeout=300)
     except subprocess.TimeoutExpired:  # pragma: no cover - a stuck helper: compile here

@@ -146,11 +146,11 @@ def plot_result(
     elif lines_ok:
         pts = result.path[:, ::-1].astype(np.float32)
         segs = np.stack([pts[:-1], pts[1:]], axis=1)
-        colours = np.where(
+        seg_colours = np.where(
             (kinds[1:] == STEP_FLOW)[:, None], _rgba(FLOW_COLOUR), _rgba(DIVERTED_COLOUR)
         )
         lw = max(0.2, min(1.2, 300 / max(h, w)))
-        lines = LineCollection(segs, colors=colours, linewidths=lw, zorder=5)  # type: ignore[arg-type]
+        lines = LineCollection(segs, colors=seg_colours, linewidths=lw, zorder=5)  # type: ignore[arg-type]
         ax.add_collection(lines)
     if not detail:
         ax.set_xticks([])
