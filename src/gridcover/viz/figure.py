@@ -17,7 +17,7 @@ import numpy as np
 from gridcover.grid import OBSTACLE, OUTSIDE
 from gridcover.metrics import footprint_mask
 from gridcover.result import CoverageResult
-from gridcover.sim import STEP_FLOW
+from gridcover.sim import STEP_FLOW, STEP_SWEEP
 
 __all__ = ["DETAIL_MAX_CELLS", "plot_result"]
 
@@ -30,6 +30,7 @@ _PRIORITY = np.array([6, 1, 2, 5, 4, 0, 3], np.uint8)  # state -> rank
 _BY_RANK = np.argsort(_PRIORITY).astype(np.uint8)  # rank -> state
 FLOW_COLOUR = "#1f5fd6"
 DIVERTED_COLOUR = "#1a9e3a"
+SWEEP_COLOUR = "#0e6b2a"
 
 
 def _figure(h: int, w: int) -> tuple[Any, Any]:
@@ -129,6 +130,10 @@ def plot_result(
         for q in range(1, len(result.path)):
             (r0, c0), (r1, c1) = result.path[q - 1], result.path[q]
             colour = FLOW_COLOUR if kinds[q] == STEP_FLOW else DIVERTED_COLOUR
+            sweep = kinds[q] == STEP_SWEEP
+            if sweep:  # the return for unchecked cells: dashed, a little aside
+                colour = SWEEP_COLOUR
+                r0, c0, r1, c1 = r0 + 0.12, c0 + 0.12, r1 + 0.12, c1 + 0.12
             ax.annotate(
                 "",
                 xy=(c1, r1),
@@ -138,6 +143,7 @@ def plot_result(
                     "arrowstyle": "-|>",
                     "color": colour,
                     "lw": 1.6,
+                    "linestyle": "--" if sweep else "-",
                     "shrinkA": 3,
                     "shrinkB": 3,
                     "mutation_scale": 9,
@@ -196,6 +202,7 @@ def plot_result(
     handles = [
         Line2D([0], [0], color=FLOW_COLOUR, lw=2, label="flow path"),
         Line2D([0], [0], color=DIVERTED_COLOUR, lw=2, label="diverted path"),
+        Line2D([0], [0], color=SWEEP_COLOUR, lw=2, ls="--", label="final sweep"),
         Patch(facecolor="#4a4a4a", label="obstacle found"),
         Patch(facecolor="#f4c7c3", label="not scanned"),
         Line2D([0], [0], color="#c0392b", lw=2, label="blocked (x)"),
