@@ -7,9 +7,9 @@ Every error gridcover raises on purpose is printed as one line,
 from __future__ import annotations
 
 import sys
+import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
-from pathlib import Path
 from typing import Any
 
 import click
@@ -62,19 +62,21 @@ def _progress_bar(enabled: bool) -> Iterator[Any]:
         yield update
 
 
-def _load(map_path: str | None, scenario: str | None) -> tuple[Grid, str]:
-    from gridcover.io.text import read_text
+def _load(map_path: str | None, scenario: str | None, **options: Any) -> tuple[Grid, str]:
+    from gridcover.io import load_map
     from gridcover.scenarios import get_scenario
 
     if map_path and scenario:
         raise click.UsageError("give a MAP or --scenario, not both")
     if map_path:
-        p = Path(map_path)
-        if not p.exists():
-            raise GridcoverError(f"{map_path}: no such file")
-        if p.is_dir():
-            raise GridcoverError(f"{map_path}: is a folder, not a map file")
-        return read_text(p), str(p)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            grid = load_map(map_path, **{k: v for k, v in options.items() if v is not None})
+        for w in caught:
+            click.echo(f"gridcover: warning: {w.message}", err=True)
+        return grid, str(map_path)
+    if any(v is not None for v in options.values()):
+        raise click.UsageError("map options (--cell-size, --cell-pixels, --threshold) need a MAP")
     name = scenario or DEFAULT_SCENARIO
     return get_scenario(name).grid(), f"scenario {name}"
 
@@ -128,6 +130,25 @@ def cli() -> None:
 )
 @click.option("--budget", type=click.IntRange(min=0), help="Stop after this many moves.")
 @click.option(
+    "--cell-size",
+    type=float,
+    metavar="METRES",
+    help="Coarsen the map to the robot's cell size (needs a map resolution).",
+)
+@click.option("--cell-pixels", type=int, metavar="K", help="Coarsen the map into K x K blocks.")
+@click.option(
+    "--threshold",
+    type=float,
+    metavar="T",
+    help="Plain images: occupancy at or above T is an obstacle (default 0.5).",
+)
+@click.option(
+    "--waypoints",
+    "waypoints_out",
+    metavar="FILE",
+    help="Write the path in the map's world frame: .csv, .json, .geojson or .yaml.",
+)
+@click.option(
     "--json",
     "json_out",
     metavar="FILE|-",
@@ -157,6 +178,10 @@ def run(
     start: str | None,
     params: tuple[str, ...],
     budget: int | None,
+    cell_size: float | None,
+    cell_pixels: int | None,
+    threshold: float | None,
+    waypoints_out: str | None,
     json_out: str | None,
     out_file: str | None,
     plot_out: str | None,
@@ -178,7 +203,15 @@ def run(
         raise GridcoverError(f"--out {out_file}: the file name must end in .json or .npz")
     if plot_out and not plot_out.lower().endswith((".png", ".svg", ".pdf")):
         raise GridcoverError(f"--plot {plot_out}: the file name must end in .png, .svg or .pdf")
-    grid, source = _load(map_path, scenario)
+    if waypoints_out and not waypoints_out.lower().endswith(
+        (".csv", ".json", ".geojson", ".yaml", ".yml")
+    ):
+        raise GridcoverError(
+            f"--waypoints {waypoints_out}: the name must end in .csv, .json, .geojson or .yaml"
+        )
+    grid, source = _load(
+        map_path, scenario, cell_size=cell_size, cell_pixels=cell_pixels, threshold=threshold
+    )
     spec = get_planner(planner)
     given = _params(params)
     spec.resolve_params(given)  # fail on a bad parameter before the run
@@ -213,6 +246,12 @@ def run(
             + (f", {grid.outside_count} outside" if grid.outside_count else "")
             + ")"
         )
+        if grid.resolution is not None:
+            k = grid.meta.get("cell_pixels")
+            echo(
+                f"frame: {grid.resolution:g} m a cell, origin {tuple(grid.origin or ())}"
+                + (f" (coarsened {k}x{k})" if k else "")
+            )
         echo(f"planner: {spec.name}" + (f" {result.params}" if result.params else ""))
         echo(f"start: {_fmt_cells([s], w, style)} = ({s[0]},{s[1]}) [{how}]")
         if h * w <= ID_LIST_MAX_CELLS:
@@ -259,6 +298,11 @@ def run(
         elif out_file.endswith(".json"):
             result.write_json(out_file)
         echo(f"wrote {out_file}")
+    if waypoints_out:
+        from gridcover.io.waypoints import write_waypoints
+
+        write_waypoints(waypoints_out, result)
+        echo(f"wrote {waypoints_out}")
     if plot_out:
         from gridcover.viz.figure import plot_result
 
@@ -284,6 +328,64 @@ def verify_cmd(map_path: str, result_path: str) -> None:
     click.echo(f"verifier: {verdict}")
     if not verdict.ok:
         sys.exit(1)
+
+
+@cli.command()
+@click.argument("src", metavar="IN")
+@click.argument("dst", metavar="OUT")
+@click.option("--cell-size", type=float, metavar="METRES", help="Coarsen to this cell size.")
+@click.option("--cell-pixels", type=int, metavar="K", help="Coarsen into K x K blocks.")
+@click.option("--threshold", type=float, metavar="T", help="Plain images: obstacle threshold.")
+def convert(
+    src: str, dst: str, cell_size: float | None, cell_pixels: int | None, threshold: float | None
+) -> None:
+    """Convert map IN to OUT; formats by extension (.txt, .map, .yaml+.pgm to write)."""
+    from gridcover.io import save_map
+
+    grid, _ = _load(src, None, cell_size=cell_size, cell_pixels=cell_pixels, threshold=threshold)
+    save_map(grid, dst)
+    click.echo(f"wrote {dst} ({grid.height}x{grid.width})")
+
+
+@cli.command()
+@click.argument("map_path", metavar="MAP")
+@click.option("--cell-size", type=float, metavar="METRES", help="Coarsen to this cell size.")
+@click.option("--cell-pixels", type=int, metavar="K", help="Coarsen into K x K blocks.")
+@click.option("--threshold", type=float, metavar="T", help="Plain images: obstacle threshold.")
+def info(
+    map_path: str, cell_size: float | None, cell_pixels: int | None, threshold: float | None
+) -> None:
+    """Describe MAP: size, resolution, cell counts, reachable components, the largest one."""
+    import numpy as np
+    from scipy import ndimage
+
+    grid, _ = _load(
+        map_path, None, cell_size=cell_size, cell_pixels=cell_pixels, threshold=threshold
+    )
+    h, w = grid.shape
+    click.echo(f"map: {map_path}")
+    click.echo(f"size: {h} rows x {w} columns = {grid.size} cells")
+    if grid.resolution is not None:
+        click.echo(f"resolution: {grid.resolution:g} m a cell; origin (x, y, yaw) {grid.origin}")
+    if grid.meta.get("cell_pixels"):
+        click.echo(
+            f"coarsened: {grid.meta['cell_pixels']}x{grid.meta['cell_pixels']} map cells a cell"
+        )
+    click.echo(
+        f"cells: {grid.free_count} free, {grid.obstacle_count} obstacle, "
+        f"{grid.outside_count} outside"
+    )
+    lab, n = ndimage.label(grid.cells == 0)
+    click.echo(f"reachable components (4-connected free): {n}")
+    if n:
+        sizes = np.bincount(lab.ravel())[1:]
+        big = int(np.argmax(sizes)) + 1
+        rows, cols = np.nonzero(lab == big)
+        k = int(np.lexsort((rows, rows + cols))[0])
+        click.echo(
+            f"largest: {int(sizes[big - 1])} cells; its cell nearest the top-left is "
+            f"({int(rows[k])},{int(cols[k])})"
+        )
 
 
 @cli.command()

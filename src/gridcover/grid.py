@@ -23,7 +23,10 @@ __all__ = [
     "Grid",
     "as_grid",
     "cell_id",
+    "cell_to_world",
+    "coarsen",
     "parse_cell",
+    "world_to_cell",
 ]
 
 #: Cell kinds of the ground truth (``Grid.cells`` values).
@@ -212,3 +215,93 @@ def as_grid(grid: Grid | ArrayLike, name: str = "<array>") -> Grid:
         raise MapFormatError(f"{name}: a grid array must be numeric or boolean, got {a.dtype}")
     cells = (a != 0).astype(np.uint8)
     return Grid(cells, name=name)
+
+
+def coarsen(grid: Grid, k: int) -> Grid:
+    """``grid`` in blocks of ``k`` x ``k`` cells, the robot's cell size.
+
+    The last row and column of blocks are padded with outside. A block is free only if every
+    cell of it is free (a demining robot must never be told a half-occupied cell is clear),
+    an obstacle if any cell is one, and outside otherwise. The resolution is multiplied by
+    ``k``; the origin moves down by the padding rows, so that every coarse cell keeps the
+    world position of the cells it covers.
+    """
+    if k == 1:
+        return grid
+    h, w = grid.shape
+    hh, ww = -(-h // k), -(-w // k)
+    pad = np.full((hh * k, ww * k), OUTSIDE, np.uint8)
+    pad[:h, :w] = grid.cells
+    blocks = pad.reshape(hh, k, ww, k)
+    out = np.full((hh, ww), OUTSIDE, np.uint8)
+    out[(blocks == OBSTACLE).any(axis=(1, 3))] = OBSTACLE
+    out[(blocks == FREE).all(axis=(1, 3))] = FREE
+    origin = grid.origin
+    res = grid.resolution
+    if origin is not None and res is not None:
+        import math
+
+        drop = (hh * k - h) * res  # the padding rows lie below the map's lower edge
+        ox, oy, yaw = origin
+        origin = (ox + drop * math.sin(yaw), oy - drop * math.cos(yaw), yaw)
+    start = None
+    if grid.start is not None:
+        start = (grid.start[0] // k, grid.start[1] // k)
+        if out[start] != FREE:
+            start = None
+    return Grid(
+        out,
+        start=start,
+        name=grid.name,
+        resolution=None if res is None else res * k,
+        origin=origin,
+        meta={**grid.meta, "cell_pixels": k},
+    )
+
+
+def _frame(grid: Grid) -> tuple[float, float, float, float]:
+    res = grid.resolution if grid.resolution is not None else 1.0
+    ox, oy, yaw = grid.origin if grid.origin is not None else (0.0, 0.0, 0.0)
+    return res, ox, oy, yaw
+
+
+def cell_to_world(cells: ArrayLike, grid: Grid) -> NDArray[np.float64]:
+    """World ``(x, y)`` of the centres of ``(row, col)`` cells, ROS map_server's frame.
+
+    ``x = origin_x + (col + 0.5) * res`` and ``y = origin_y + (H - row - 0.5) * res``, rotated
+    by the origin's yaw about the origin. Without a resolution and origin (text and MovingAI
+    maps) the cell size is 1 and the origin (0, 0, 0).
+
+    >>> g = Grid(np.zeros((2, 3), np.uint8), resolution=0.5, origin=(10.0, 20.0, 0.0))
+    >>> cell_to_world([(0, 0), (1, 2)], g).tolist()
+    [[10.25, 20.75], [11.25, 20.25]]
+    """
+    import math
+
+    res, ox, oy, yaw = _frame(grid)
+    rc = np.asarray(cells, dtype=np.float64).reshape(-1, 2)
+    lx = (rc[:, 1] + 0.5) * res
+    ly = (grid.height - rc[:, 0] - 0.5) * res
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.stack([ox + c * lx - s * ly, oy + s * lx + c * ly], axis=1)
+
+
+def world_to_cell(xy: ArrayLike, grid: Grid) -> NDArray[np.int64]:
+    """The ``(row, col)`` cells containing world points ``(x, y)``: the inverse of
+    :func:`cell_to_world` (points on a cell's edge go to the cell above/right).
+
+    >>> g = Grid(np.zeros((2, 3), np.uint8), resolution=0.5, origin=(10.0, 20.0, 0.0))
+    >>> world_to_cell([(10.25, 20.75), (11.25, 20.25)], g).tolist()
+    [[0, 0], [1, 2]]
+    """
+    import math
+
+    res, ox, oy, yaw = _frame(grid)
+    p = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    dx, dy = p[:, 0] - ox, p[:, 1] - oy
+    c, s = math.cos(yaw), math.sin(yaw)
+    lx = c * dx + s * dy
+    ly = -s * dx + c * dy
+    col = np.floor(lx / res)
+    row = grid.height - 1 - np.floor(ly / res)
+    return np.stack([row, col], axis=1).astype(np.int64)
