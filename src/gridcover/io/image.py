@@ -47,6 +47,7 @@ def open_image(path: Path) -> Any:
     """Open an image with Pillow and decode it, or raise :class:`MapFormatError`."""
     from PIL import Image, UnidentifiedImageError
 
+    im = None
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", Image.DecompressionBombWarning)
@@ -56,6 +57,7 @@ def open_image(path: Path) -> Any:
                 raise MapFormatError(f"{path}: {w}x{h} pixels is more than the {MAX_PIXELS} cap")
             im.load()
     except MapFormatError:
+        _close(im)
         raise
     except FileNotFoundError:
         raise MapFormatError(f"{path}: image not found") from None
@@ -64,10 +66,17 @@ def open_image(path: Path) -> Any:
         Image.DecompressionBombError,
         Image.DecompressionBombWarning,
     ) as e:
+        _close(im)
         raise MapFormatError(f"{path}: not a readable image: {e}") from None
     except (OSError, ValueError, SyntaxError, EOFError) as e:
+        _close(im)
         raise MapFormatError(f"{path}: broken image: {e}") from None
     return im
+
+
+def _close(im: Any) -> None:
+    if im is not None:
+        im.close()
 
 
 def shade_and_alpha(

@@ -138,8 +138,10 @@ def read_ros(path: str | Path) -> Grid:
 
 
 def write_ros(grid: Grid, yaml_path: str | Path) -> Path:
-    """Write ``grid`` as map_saver does: a trinary P5 PGM (254 free, 0 obstacle, 205 outside)
-    beside a YAML with ``occupied_thresh`` 0.65 and ``free_thresh`` 0.25. Returns the PGM."""
+    """Write ``grid`` as ROS 1's map_saver does: a trinary P5 PGM (254 free, 0 obstacle, 205
+    outside) beside a YAML with ``occupied_thresh`` 0.65 and ``free_thresh`` 0.196 — the value
+    that keeps 205 unknown (nav2's saver writes 0.25, under which 205 reads back as free).
+    Returns the PGM's path."""
     from PIL import Image
 
     yp = Path(yaml_path)
@@ -151,7 +153,7 @@ def write_ros(grid: Grid, yaml_path: str | Path) -> Path:
     yp.write_text(
         f"image: {pgm.name}\nmode: trinary\nresolution: {res!r}\n"
         f"origin: [{ox!r}, {oy!r}, {yaw!r}]\nnegate: 0\noccupied_thresh: 0.65\n"
-        "free_thresh: 0.25\n",
+        "free_thresh: 0.196\n",
         encoding="utf-8",
     )
     return pgm
