@@ -164,6 +164,12 @@ def cli() -> None:
     "--plot", "plot_out", metavar="FILE.png", help="Draw the result like the paper's figures."
 )
 @click.option(
+    "--overlay",
+    "overlay_out",
+    metavar="FILE.png",
+    help="Draw the waypoints over the map's original image, in metres (ROS maps, images).",
+)
+@click.option(
     "--ids",
     type=click.Choice(["paper", "rc"]),
     default="paper",
@@ -185,6 +191,7 @@ def run(
     json_out: str | None,
     out_file: str | None,
     plot_out: str | None,
+    overlay_out: str | None,
     ids: str,
     quiet: bool,
 ) -> None:
@@ -303,6 +310,11 @@ def run(
 
         write_waypoints(waypoints_out, result)
         echo(f"wrote {waypoints_out}")
+    if overlay_out:
+        from gridcover.viz.overlay import plot_overlay
+
+        plot_overlay(result, overlay_out)
+        echo(f"wrote {overlay_out}")
     if plot_out:
         from gridcover.viz.figure import plot_result
 

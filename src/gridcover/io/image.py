@@ -124,4 +124,6 @@ def read_image(path: str | Path, threshold: float = 0.5, negate: bool = False) -
     cells = np.where(occ >= threshold, OBSTACLE, FREE).astype(np.uint8)
     if opaque is not None:
         cells[~opaque & (np.asarray(im.convert("RGBA"))[..., 3] == 0)] = OUTSIDE
-    return Grid(cells, name=str(p), meta={"format": "image", "threshold": threshold})
+    return Grid(
+        cells, name=str(p), meta={"format": "image", "threshold": threshold, "image": str(p)}
+    )
