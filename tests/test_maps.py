@@ -335,3 +335,15 @@ def test_info_convert_and_coarse_run(capsys, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         assert load_map(DATA / "office" / "map_office_raw.yaml", cell_size=0.2).shape == (96, 96)
+
+
+def test_overlay_figure(tmp_path, capsys):
+    from gridcover.cli import main
+
+    out = tmp_path / "ov.png"
+    main(["run", str(DATA / "testmap.yaml"), "--overlay", str(out), "-q"])
+    with Image.open(out) as im:
+        assert im.width > 500
+    with pytest.raises(SystemExit) as e:
+        main(["run", "--scenario", "paper-fig2", "--overlay", str(out)])
+    assert e.value.code == 2 and "needs a map with an image" in capsys.readouterr().err
