@@ -422,6 +422,70 @@ def mark_unreachable(know: NDArray[np.uint8], queue: NDArray[np.int32], k: int) 
 
 
 @jit
+def _dag_walk(
+    h: int,
+    w: int,
+    src: int,
+    goal: int,
+    length: int,
+    base: int,
+    lab: NDArray[np.int32],
+    queue: NDArray[np.int32],
+) -> None:
+    """The lexicographically smallest shortest path from ``src`` to ``goal`` into
+    ``queue[:length]``, from a forward search's labels (``base`` + distance from ``src``,
+    exact on every shortest path).
+
+    First the cells on some shortest path are marked — walking back from the goal to
+    neighbours labelled one lower, negating their labels (``-label - 1``); then the walk goes
+    forwards from ``src``, at each step to the smallest-id marked neighbour one further.
+    """
+    lab[goal] = -(base + length) - 1
+    queue[0] = goal
+    head = 0
+    tail = 1
+    while head < tail:
+        i = queue[head]
+        head += 1
+        want = -lab[i] - 2  # the label one lower
+        if want <= base:
+            continue  # the next cell down is src itself
+        r = i // w
+        c = i - r * w
+        if r > 0 and lab[i - w] == want:
+            lab[i - w] = -want - 1
+            queue[tail] = i - w
+            tail += 1
+        if c > 0 and lab[i - 1] == want:
+            lab[i - 1] = -want - 1
+            queue[tail] = i - 1
+            tail += 1
+        if c < w - 1 and lab[i + 1] == want:
+            lab[i + 1] = -want - 1
+            queue[tail] = i + 1
+            tail += 1
+        if r < h - 1 and lab[i + w] == want:
+            lab[i + w] = -want - 1
+            queue[tail] = i + w
+            tail += 1
+    cur = src
+    for s in range(length):
+        want = -(base + s + 1) - 1
+        r = cur // w
+        c = cur - r * w
+        if r > 0 and lab[cur - w] == want:
+            nxt = cur - w
+        elif c > 0 and lab[cur - 1] == want:
+            nxt = cur - 1
+        elif c < w - 1 and lab[cur + 1] == want:
+            nxt = cur + 1
+        else:
+            nxt = cur + w
+        queue[s] = nxt
+        cur = nxt
+
+
+@jit
 def nearest_unknown_path(
     know: NDArray[np.uint8],
     h: int,
@@ -511,53 +575,8 @@ def nearest_unknown_path(
     ctr[3] = max(ctr[3], v)  # BFS labels never exceed the last level's
     if best < 0:
         return -1, 0
-    # mark the cells on some shortest src->best path: negate their labels (-label - 1),
-    # walking back from the goal to cells one label lower
     length = best_v - base
-    lab[best] = -best_v - 1
-    queue[0] = best
-    head = 0
-    tail = 1
-    while head < tail:
-        i = queue[head]
-        head += 1
-        want = -lab[i] - 2  # label one lower
-        if want <= base:
-            continue  # the next cell down is src itself
-        r = i // w
-        c = i - r * w
-        if r > 0 and lab[i - w] == want:
-            lab[i - w] = -want - 1
-            queue[tail] = i - w
-            tail += 1
-        if c > 0 and lab[i - 1] == want:
-            lab[i - 1] = -want - 1
-            queue[tail] = i - 1
-            tail += 1
-        if c < w - 1 and lab[i + 1] == want:
-            lab[i + 1] = -want - 1
-            queue[tail] = i + 1
-            tail += 1
-        if r < h - 1 and lab[i + w] == want:
-            lab[i + w] = -want - 1
-            queue[tail] = i + w
-            tail += 1
-    # walk forward from src among the marked cells, smallest id first
-    cur = src
-    for s in range(length):
-        want = -(base + s + 1) - 1
-        r = cur // w
-        c = cur - r * w
-        if r > 0 and lab[cur - w] == want:
-            nxt = cur - w
-        elif c > 0 and lab[cur - 1] == want:
-            nxt = cur - 1
-        elif c < w - 1 and lab[cur + 1] == want:
-            nxt = cur + 1
-        else:
-            nxt = cur + w
-        queue[s] = nxt
-        cur = nxt
+    _dag_walk(h, w, src, best, length, base, lab, queue)
     return best, length
 
 
@@ -880,53 +899,8 @@ def nearest_goal_astar(
     ctr[3] = max(ctr[3], base + gmax)  # every label written is at most base + gmax
     if best < 0:
         return -1, 0
-    # mark the cells on some shortest src->best path (negated labels), then walk forwards
-    length = best_g
-    best_v = base + best_g
-    lab[best] = -best_v - 1
-    queue[0] = best
-    head = 0
-    tail = 1
-    while head < tail:
-        i = queue[head]
-        head += 1
-        want = -lab[i] - 2
-        if want <= base:
-            continue
-        r = i // w
-        c = i - r * w
-        if r > 0 and lab[i - w] == want:
-            lab[i - w] = -want - 1
-            queue[tail] = i - w
-            tail += 1
-        if c > 0 and lab[i - 1] == want:
-            lab[i - 1] = -want - 1
-            queue[tail] = i - 1
-            tail += 1
-        if c < w - 1 and lab[i + 1] == want:
-            lab[i + 1] = -want - 1
-            queue[tail] = i + 1
-            tail += 1
-        if r < h - 1 and lab[i + w] == want:
-            lab[i + w] = -want - 1
-            queue[tail] = i + w
-            tail += 1
-    cur = src
-    for s in range(length):
-        want = -(base + s + 1) - 1
-        r = cur // w
-        c = cur - r * w
-        if r > 0 and lab[cur - w] == want:
-            nx = cur - w
-        elif c > 0 and lab[cur - 1] == want:
-            nx = cur - 1
-        elif c < w - 1 and lab[cur + 1] == want:
-            nx = cur + 1
-        else:
-            nx = cur + w
-        queue[s] = nx
-        cur = nx
-    return best, length
+    _dag_walk(h, w, src, best, best_g, base, lab, queue)
+    return best, best_g
 
 
 @jit
