@@ -195,7 +195,10 @@ def run(
     ids: str,
     quiet: bool,
 ) -> None:
-    """Cover MAP (a text map; see docs/formats.md) or a --scenario with a planner.
+    """Cover MAP or a --scenario with a planner.
+
+    MAP is a text map (.txt), a MovingAI map (.map), a ROS map_server YAML with its
+    image (.yaml), or an image (.png, .pgm, ...); see docs/formats.md.
 
     With neither, runs the paper's Fig. 4 scenario. Prints the traversal (as Cn ids when the
     grid has at most 400 cells), the obstacles found, the cells not scanned, and the metrics;
