@@ -10,6 +10,7 @@ import sys
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 import click
@@ -401,6 +402,68 @@ def info(
             f"largest: {int(sizes[big - 1])} cells; its cell nearest the top-left is "
             f"({int(rows[k])},{int(cols[k])})"
         )
+
+
+@cli.command(name="bench")
+@click.argument("maps", nargs=-1, required=True, metavar="MAPS...")
+@click.option(
+    "--planners",
+    default="tracc",
+    show_default=True,
+    help="Comma-separated planner names (see `gridcover planners`).",
+)
+@click.option(
+    "--starts",
+    type=click.IntRange(min=1),
+    default=1,
+    show_default=True,
+    help="Starts per map: the default start, then seeded random ones.",
+)
+@click.option(
+    "--param",
+    "params",
+    multiple=True,
+    metavar="NAME=V1,V2",
+    help="Sweep a planner parameter over values; repeatable.",
+)
+@click.option("--out", "out_dir", required=True, metavar="DIR", help="Folder for the results.")
+@click.option("--jobs", type=click.IntRange(min=1), help="Worker processes (default: the cores).")
+@click.option("--scheduler", metavar="ADDRESS", help="Run on a Dask distributed scheduler.")
+def bench_cmd(
+    maps: tuple[str, ...],
+    planners: str,
+    starts: int,
+    params: tuple[str, ...],
+    out_dir: str,
+    jobs: int | None,
+    scheduler: str | None,
+) -> None:
+    """Compare planners: MAPS (files, folders, or gen:KIND[:size=N][:seeds=A-B][:key=v]
+    with KIND random, rooms, maze or open) x --planners x --starts x --param values.
+
+    Writes DIR/results.csv (one row a run, resumable: finished runs are skipped),
+    DIR/summary.md and plots.
+    """
+    from gridcover.bench import bench
+
+    grid_params: dict[str, list[str]] = {}
+    for item in params:
+        if "=" not in item:
+            raise InvalidParameterError(f"--param {item!r}: expected NAME=V1,V2")
+        k, v = item.split("=", 1)
+        grid_params[k.strip()] = [x.strip() for x in v.split(",") if x.strip()]
+    with _progress_bar(True) as bar:
+        path = bench(
+            list(maps),
+            [p.strip() for p in planners.split(",") if p.strip()],
+            out_dir,
+            starts=starts,
+            params=grid_params,
+            jobs=jobs,
+            scheduler=scheduler,
+            progress=(lambda d, t: bar("runs", d, t)) if bar else None,
+        )
+    click.echo(f"wrote {path}, {Path(out_dir) / 'summary.md'} and plots")
 
 
 @cli.command()

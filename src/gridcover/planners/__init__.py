@@ -99,6 +99,16 @@ PLANNERS: dict[str, PlannerSpec] = {
             ),
         ),
     ),
+    "boustrophedon": PlannerSpec(
+        name="boustrophedon",
+        summary="online boustrophedon over every row; at a critical point, the shortest path "
+        "to the nearest open cell",
+        citation="Acar & Choset (2002), Sensor-based coverage of unknown environments, IJRR "
+        "21:345-366; Garcia & Gonzalez de Santos (2004), Mobile-robot navigation with "
+        "complete coverage of unstructured environments, RAS 46:195-204",
+        module="gridcover.planners.boustrophedon",
+        goal="visit",
+    ),
 }
 
 

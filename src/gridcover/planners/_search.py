@@ -35,6 +35,7 @@ __all__ = [
     "nearest_frontier_path",
     "nearest_goal_astar",
     "nearest_unknown_path",
+    "nearest_unvisited_path",
     "new_scratch",
     "shortest_path",
 ]
@@ -943,3 +944,70 @@ def nearest_frontier_path(
         if m <= radius:
             return goal, m
         radius = m
+
+
+@jit
+def nearest_unvisited_path(
+    know: NDArray[np.uint8],
+    visited: NDArray[np.uint8],
+    h: int,
+    w: int,
+    src: int,
+    lab: NDArray[np.int32],
+    queue: NDArray[np.int32],
+    ctr: NDArray[np.int64],
+) -> tuple[int, int]:
+    """Path to the known-free, not yet visited cell nearest to ``src`` through known-free
+    cells (ties to the smallest id); the lexicographically smallest shortest path in
+    ``queue[:m]``. Returns ``(goal, m)``, or ``(-1, 0)`` when every reachable free cell has
+    been visited. For planners whose goal is to *visit* every cell."""
+    base = _new_base(lab, ctr, h * w)
+    head = 0
+    tail = 1
+    queue[0] = src
+    lab[src] = base
+    best = -1
+    best_v = 2147483647
+    v = base
+    while head < tail:
+        i = queue[head]
+        head += 1
+        v = lab[i] + 1
+        if v > best_v:
+            break
+        r = i // w
+        c = i - r * w
+        for k in range(4):
+            if k == 0:
+                if r == 0:
+                    continue
+                j = i - w
+            elif k == 1:
+                if c == 0:
+                    continue
+                j = i - 1
+            elif k == 2:
+                if c == w - 1:
+                    continue
+                j = i + 1
+            else:
+                if r == h - 1:
+                    continue
+                j = i + w
+            if lab[j] >= base or know[j] != _FREE:
+                continue
+            lab[j] = v
+            if visited[j] == 0:
+                if v < best_v or (v == best_v and j < best):
+                    best = j
+                    best_v = v
+            else:
+                queue[tail] = j
+                tail += 1
+    ctr[2] += tail
+    ctr[3] = max(ctr[3], v)
+    if best < 0:
+        return -1, 0
+    length = best_v - base
+    _dag_walk(h, w, src, best, length, base, lab, queue)
+    return best, length
