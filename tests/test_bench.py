@@ -62,3 +62,12 @@ def test_bench_cli_errors(capsys, tmp_path):
     with pytest.raises(SystemExit) as e:
         main(["bench", "gen:random:size=10", "--planners", "tracc,nope", "--out", str(tmp_path)])
     assert e.value.code == 2 and "unknown planner 'nope'" in capsys.readouterr().err
+
+
+def test_reproduce_writes_the_claims(tmp_path):
+    from gridcover.reproduce import reproduce
+
+    text = reproduce(tmp_path / "r.md").read_text()
+    assert "| redundancy rate Rr | 45.45 % | 45.45 % |" in text
+    assert "boustrophedon 120 moves ÷ TRACC 70 = 1.71×" in text
+    assert "| TRACC (this paper) | 100 % | `tracc` | 100.00% (100.00%) |" in text

@@ -467,6 +467,22 @@ def bench_cmd(
 
 
 @cli.command()
+@click.option(
+    "--out",
+    "out_file",
+    default="docs/paper-reproduction.md",
+    show_default=True,
+    metavar="FILE.md",
+    help="Where to write the report.",
+)
+def reproduce(out_file: str) -> None:
+    """Set the paper's claims (Rr 45.45 %, 1.71x, Table 1's coverage) beside measurements."""
+    from gridcover.reproduce import reproduce as run_reproduce
+
+    click.echo(f"wrote {run_reproduce(out_file)}")
+
+
+@cli.command()
 def scenarios() -> None:
     """List the built-in scenarios."""
     from gridcover.scenarios import SCENARIOS
