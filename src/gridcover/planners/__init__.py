@@ -109,6 +109,15 @@ PLANNERS: dict[str, PlannerSpec] = {
         module="gridcover.planners.boustrophedon",
         goal="visit",
     ),
+    "bsa": PlannerSpec(
+        name="bsa",
+        summary="Backtracking Spiral Algorithm: spirals keeping covered cells or obstacles on "
+        "the left; at a spiral's end, the shortest path to the nearest backtracking point",
+        citation="González et al. (2003), BSA: a coverage algorithm, IROS 2003:1679-1684; "
+        "González et al. (2005), BSA: a complete coverage algorithm, ICRA 2005:2040-2044",
+        module="gridcover.planners.bsa",
+        goal="visit",
+    ),
 }
 
 

@@ -41,92 +41,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gridcover import knowledge as K
-from gridcover._jit import jit
-from gridcover.planners._search import nearest_unvisited_path, new_scratch
-from gridcover.sensors import sense_cross
-from gridcover.sim import (
-    RUN_BUDGET,
-    RUN_ILLEGAL,
-    RUN_OK,
-    STEP_DETOUR,
-    STEP_FLOW,
-    STEP_START,
-    Progress,
-    RawTrace,
-    enter,
-    grow_trace,
-    new_trace,
-    run_kernel,
-)
+from gridcover.planners._local import RULE_BOUSTROPHEDON, local_kernel
+from gridcover.sim import Progress, RawTrace, run_kernel
 
 __all__ = ["run"]
-
-_FREE = K.FREE
-
-
-@jit
-def _open(know: NDArray[np.uint8], visited: NDArray[np.uint8], i: int) -> bool:
-    return bool(know[i] == _FREE and visited[i] == 0)
-
-
-@jit
-def _kernel(
-    truth: NDArray[np.uint8], h: int, w: int, start: int, budget: int, st: NDArray[np.int64]
-) -> tuple[NDArray[np.int32], NDArray[np.uint8], int, int, NDArray[np.int64]]:
-    n_cells = h * w
-    know = np.zeros(n_cells, np.uint8)
-    visited = np.zeros(n_cells, np.uint8)
-    lab, queue, ctr = new_scratch(n_cells)
-    path, kinds = new_trace(n_cells + 16)
-    path[0] = start
-    kinds[0] = STEP_START
-    n = 1
-    cur = start
-    visited[cur] = 1
-    sense_cross(truth, know, h, w, cur)
-    east = True
-    status = RUN_OK
-    while status == RUN_OK:
-        st[0] = n
-        r = cur // w
-        c = cur - r * w
-        nxt = -1
-        if east and c < w - 1 and _open(know, visited, cur + 1):
-            nxt = cur + 1
-        elif not east and c > 0 and _open(know, visited, cur - 1):
-            nxt = cur - 1
-        elif r < h - 1 and _open(know, visited, cur + w):
-            nxt = cur + w
-            east = not east
-        elif r > 0 and _open(know, visited, cur - w):
-            nxt = cur - w
-            east = not east
-        if nxt >= 0:
-            m = 1
-            queue[0] = nxt
-            kind = STEP_FLOW
-        else:  # a critical point: travel to the nearest open cell
-            goal, m = nearest_unvisited_path(know, visited, h, w, cur, lab, queue, ctr)
-            if goal < 0:
-                break
-            kind = STEP_DETOUR
-        if n + m > path.shape[0]:
-            path, kinds = grow_trace(path, kinds, n, n + m)
-        for q in range(m):
-            if budget >= 0 and n - 1 >= budget:
-                status = RUN_BUDGET
-                break
-            n2 = enter(know, w, path, kinds, n, queue[q], kind)
-            if n2 < 0:
-                status = RUN_ILLEGAL
-                break
-            n = n2
-            cur = queue[q]
-            visited[cur] = 1
-            sense_cross(truth, know, h, w, cur)
-    st[0] = n
-    return path, kinds, n, status, ctr
 
 
 def run(
@@ -140,13 +58,14 @@ def run(
 ) -> RawTrace:
     """Run the boustrophedon planner; ``truth`` is only handed to the simulator's sensor."""
     st = np.zeros(2, np.int64)
-    free_guess = h * w
 
     def report() -> None:
         if progress is not None:
-            progress("boustrophedon", int(st[0]), free_guess)
+            progress("boustrophedon", int(st[0]), None)
 
     path, kinds, n, status, ctr = run_kernel(
-        _kernel, (truth, h, w, start, budget, st), report if progress else None
+        local_kernel,
+        (truth, h, w, start, budget, RULE_BOUSTROPHEDON, st),
+        report if progress else None,
     )
     return RawTrace(path[:n], kinds[:n], status, {"searches": int(ctr[1])})

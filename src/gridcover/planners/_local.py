@@ -1,0 +1,151 @@
+"""The shared kernel of planners that move by a local rule and backtrack to open cells.
+
+A *local rule* picks the next cell from the agent's neighbourhood (boustrophedon rows, a
+spiral with a reference side, …). When the rule finds no free, unvisited neighbour, the
+agent travels by the lexicographically smallest shortest path through known-free cells to
+the nearest open (free, unvisited) cell and goes on from there. Goal: visit every
+reachable free cell. Each planner module picks its rule by number.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gridcover import knowledge as K
+from gridcover._jit import jit
+from gridcover.planners._search import nearest_unvisited_path, new_scratch
+from gridcover.sensors import sense_cross
+from gridcover.sim import (
+    RUN_BUDGET,
+    RUN_ILLEGAL,
+    RUN_OK,
+    STEP_DETOUR,
+    STEP_FLOW,
+    STEP_START,
+    enter,
+    grow_trace,
+    new_trace,
+)
+
+__all__ = ["RULE_BOUSTROPHEDON", "RULE_SPIRAL_LEFT", "local_kernel"]
+
+RULE_BOUSTROPHEDON = 0
+RULE_SPIRAL_LEFT = 1
+
+_FREE = K.FREE
+# headings: 0 east, 1 south, 2 west, 3 north (clockwise)
+
+
+@jit
+def _neighbour(h: int, w: int, cur: int, heading: int) -> int:
+    """The cell one step from ``cur`` along ``heading``, or -1 off the grid."""
+    r = cur // w
+    c = cur - r * w
+    if heading == 0:
+        return cur + 1 if c < w - 1 else -1
+    if heading == 1:
+        return cur + w if r < h - 1 else -1
+    if heading == 2:
+        return cur - 1 if c > 0 else -1
+    return cur - w if r > 0 else -1
+
+
+@jit
+def _open(know: NDArray[np.uint8], visited: NDArray[np.uint8], i: int) -> bool:
+    return bool(i >= 0 and know[i] == _FREE and visited[i] == 0)
+
+
+@jit
+def _rule(
+    rule: int,
+    know: NDArray[np.uint8],
+    visited: NDArray[np.uint8],
+    h: int,
+    w: int,
+    cur: int,
+    heading: int,
+) -> tuple[int, int]:
+    """``(next cell or -1, new heading)`` by the local rule."""
+    if rule == RULE_BOUSTROPHEDON:
+        # along the row (heading east or west); else one row down, else up, and reverse
+        j = _neighbour(h, w, cur, heading)
+        if _open(know, visited, j):
+            return j, heading
+        back = 2 if heading == 0 else 0
+        for vert in (1, 3):
+            j = _neighbour(h, w, cur, vert)
+            if _open(know, visited, j):
+                return j, back
+        return -1, heading
+    # spiral with the reference side on the left: left, else ahead, else right
+    for turn in (3, 0, 1):
+        hd = (heading + turn) % 4
+        j = _neighbour(h, w, cur, hd)
+        if _open(know, visited, j):
+            return j, hd
+    return -1, heading
+
+
+@jit
+def local_kernel(
+    truth: NDArray[np.uint8],
+    h: int,
+    w: int,
+    start: int,
+    budget: int,
+    rule: int,
+    st: NDArray[np.int64],
+) -> tuple[NDArray[np.int32], NDArray[np.uint8], int, int, NDArray[np.int64]]:
+    n_cells = h * w
+    know = np.zeros(n_cells, np.uint8)
+    visited = np.zeros(n_cells, np.uint8)
+    lab, queue, ctr = new_scratch(n_cells)
+    path, kinds = new_trace(n_cells + 16)
+    path[0] = start
+    kinds[0] = STEP_START
+    n = 1
+    cur = start
+    visited[cur] = 1
+    sense_cross(truth, know, h, w, cur)
+    heading = 0
+    status = RUN_OK
+    while status == RUN_OK:
+        st[0] = n
+        nxt, heading = _rule(rule, know, visited, h, w, cur, heading)
+        if nxt >= 0:
+            m = 1
+            queue[0] = nxt
+            kind = STEP_FLOW
+        else:  # stuck: travel to the nearest open cell
+            goal, m = nearest_unvisited_path(know, visited, h, w, cur, lab, queue, ctr)
+            if goal < 0:
+                break
+            kind = STEP_DETOUR
+        if n + m > path.shape[0]:
+            path, kinds = grow_trace(path, kinds, n, n + m)
+        prev = cur
+        for q in range(m):
+            if budget >= 0 and n - 1 >= budget:
+                status = RUN_BUDGET
+                break
+            n2 = enter(know, w, path, kinds, n, queue[q], kind)
+            if n2 < 0:
+                status = RUN_ILLEGAL
+                break
+            n = n2
+            prev = cur
+            cur = queue[q]
+            visited[cur] = 1
+            sense_cross(truth, know, h, w, cur)
+        if kind == STEP_DETOUR and rule == RULE_SPIRAL_LEFT and cur != prev:
+            # a new spiral starts heading along the trip's last move
+            d = cur - prev
+            if d == w:
+                heading = 1
+            elif d == -w:
+                heading = 3
+            else:
+                heading = 0 if d == 1 else 2
+    st[0] = n
+    return path, kinds, n, status, ctr
