@@ -19,6 +19,8 @@ def reference_maps() -> list[tuple[str, Grid, tuple[int, int]]]:
         ("random-dense", G.random_field(30, 30, 6, density=0.35), (0, 0)),
         ("rooms", G.rooms(48, 60, 2), (0, 0)),
         ("maze", Grid(maze(21, 31, 3)), (1, 1)),
+        ("tunnels", G.tunnels(33, 40, 1), (0, 0)),
+        ("pockets", G.pockets(36, 36, 2), (0, 0)),
         ("column", Grid(np.zeros((17, 1), np.uint8)), (0, 0)),
         ("row", Grid(np.zeros((1, 17), np.uint8)), (0, 0)),
     ]

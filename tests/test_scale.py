@@ -36,7 +36,7 @@ def test_progress_is_reported_from_the_calling_thread():
 
 
 def test_generators_are_seeded_and_start_free():
-    for gen in (G.random_field, G.maze, G.rooms):
+    for gen in (G.random_field, G.maze, G.rooms, G.tunnels, G.pockets):
         a, b = gen(40, 50, 3), gen(40, 50, 3)
         assert np.array_equal(a.cells, b.cells) and a.cells[0, 0] == gridcover.FREE
         assert not np.array_equal(a.cells, gen(40, 50, 4).cells)

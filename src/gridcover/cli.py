@@ -439,7 +439,8 @@ def bench_cmd(
     scheduler: str | None,
 ) -> None:
     """Compare planners: MAPS (files, folders, or gen:KIND[:size=N][:seeds=A-B][:key=v]
-    with KIND random, rooms, maze or open) x --planners x --starts x --param values.
+    with KIND random, rooms, maze, tunnels, pockets or open) x --planners x --starts x
+    --param values.
 
     Writes DIR/results.csv (one row a run, resumable: finished runs are skipped),
     DIR/summary.md and plots.

@@ -1,4 +1,4 @@
-"""Seeded generators of test fields: open, random obstacles, mazes, rooms.
+"""Seeded generators of test fields: open, random obstacles, mazes, rooms, tunnels, pockets.
 
 Every generator takes its size and a ``seed`` and returns a :class:`~gridcover.grid.Grid`
 whose cell (0, 0) is free (the paper's start C1). They are fast enough for 10⁸-cell fields.
@@ -13,7 +13,7 @@ from gridcover._jit import jit
 from gridcover.errors import InvalidParameterError
 from gridcover.grid import FREE, OBSTACLE, Grid
 
-__all__ = ["GENERATORS", "maze", "open_field", "random_field", "rooms"]
+__all__ = ["GENERATORS", "maze", "open_field", "pockets", "random_field", "rooms", "tunnels"]
 
 
 def open_field(h: int, w: int, seed: int = 0) -> Grid:
@@ -98,4 +98,42 @@ def rooms(h: int, w: int, seed: int = 0, room: int = 12, clutter: float = 0.03) 
     return Grid(cells, start=(0, 0), name=f"rooms-{h}x{w}-s{seed}")
 
 
-GENERATORS = {"open": open_field, "random": random_field, "maze": maze, "rooms": rooms}
+def tunnels(h: int, w: int, seed: int = 0, clutter: float = 0.05) -> Grid:
+    """One-cell tunnels on the rows between TRACC's lanes (rows 2, 6, 10, …), walled above
+    and below and closed at one end, over light clutter: what TRACC's lanes cannot see into."""
+    rng = np.random.default_rng(seed)
+    cells = (rng.random((h, w)) < clutter).astype(np.uint8)
+    for r in range(2, h - 2, 4):
+        length = min(10, w)
+        c0 = int(rng.integers(0, max(1, w - length)))
+        cells[r - 1, c0 : c0 + length] = OBSTACLE
+        cells[r + 1, c0 : c0 + length] = OBSTACLE
+        cells[r, c0 : c0 + length] = FREE
+        if c0 > 0:
+            cells[r, c0 - 1] = OBSTACLE
+    cells[0, 0] = FREE
+    return Grid(cells, start=(0, 0), name=f"tunnels-{h}x{w}-s{seed}")
+
+
+def pockets(h: int, w: int, seed: int = 0, clutter: float = 0.1) -> Grid:
+    """Walled 2x2 pockets (enclosed, so unreachable) scattered over random clutter."""
+    rng = np.random.default_rng(seed)
+    cells = (rng.random((h, w)) < clutter).astype(np.uint8)
+    for _ in range(h * w // 60):
+        if h < 5 or w < 5:
+            break
+        r, c = int(rng.integers(1, h - 3)), int(rng.integers(1, w - 3))
+        cells[r - 1 : r + 3, c - 1 : c + 3] = OBSTACLE
+        cells[r : r + 2, c : c + 2] = FREE
+    cells[0, 0] = FREE
+    return Grid(cells, start=(0, 0), name=f"pockets-{h}x{w}-s{seed}")
+
+
+GENERATORS = {
+    "open": open_field,
+    "random": random_field,
+    "maze": maze,
+    "rooms": rooms,
+    "tunnels": tunnels,
+    "pockets": pockets,
+}
