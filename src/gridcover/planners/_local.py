@@ -9,6 +9,8 @@ reachable free cell. Each planner module picks its rule by number.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -23,12 +25,15 @@ from gridcover.sim import (
     STEP_DETOUR,
     STEP_FLOW,
     STEP_START,
+    Progress,
+    RawTrace,
     enter,
     grow_trace,
     new_trace,
+    run_kernel,
 )
 
-__all__ = ["RULE_BOUSTROPHEDON", "RULE_SPIRAL_LEFT", "local_kernel"]
+__all__ = ["RULE_BOUSTROPHEDON", "RULE_SPIRAL_LEFT", "local_kernel", "run_local"]
 
 RULE_BOUSTROPHEDON = 0
 RULE_SPIRAL_LEFT = 1
@@ -149,3 +154,27 @@ def local_kernel(
                 heading = 0 if d == 1 else 2
     st[0] = n
     return path, kinds, n, status, ctr
+
+
+def run_local(
+    truth: NDArray[np.uint8],
+    h: int,
+    w: int,
+    start: int,
+    budget: int,
+    rule: int,
+    name: str,
+    progress: Progress | None,
+) -> RawTrace:
+    """Run :func:`local_kernel` with ``rule``; report progress as ``name``."""
+    st = np.zeros(2, np.int64)
+
+    def report() -> None:
+        if progress is not None:
+            progress(name, int(st[0]), None)
+
+    out: Any = run_kernel(
+        local_kernel, (truth, h, w, start, budget, rule, st), report if progress else None
+    )
+    path, kinds, n, status, ctr = out
+    return RawTrace(path[:n], kinds[:n], status, {"searches": int(ctr[1])})

@@ -41,8 +41,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gridcover.planners._local import RULE_BOUSTROPHEDON, local_kernel
-from gridcover.sim import Progress, RawTrace, run_kernel
+from gridcover.planners._local import RULE_BOUSTROPHEDON, run_local
+from gridcover.sim import Progress, RawTrace
 
 __all__ = ["run"]
 
@@ -57,15 +57,4 @@ def run(
     progress: Progress | None = None,
 ) -> RawTrace:
     """Run the boustrophedon planner; ``truth`` is only handed to the simulator's sensor."""
-    st = np.zeros(2, np.int64)
-
-    def report() -> None:
-        if progress is not None:
-            progress("boustrophedon", int(st[0]), None)
-
-    path, kinds, n, status, ctr = run_kernel(
-        local_kernel,
-        (truth, h, w, start, budget, RULE_BOUSTROPHEDON, st),
-        report if progress else None,
-    )
-    return RawTrace(path[:n], kinds[:n], status, {"searches": int(ctr[1])})
+    return run_local(truth, h, w, start, budget, RULE_BOUSTROPHEDON, "boustrophedon", progress)

@@ -35,8 +35,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gridcover.planners._local import RULE_SPIRAL_LEFT, local_kernel
-from gridcover.sim import Progress, RawTrace, run_kernel
+from gridcover.planners._local import RULE_SPIRAL_LEFT, run_local
+from gridcover.sim import Progress, RawTrace
 
 __all__ = ["run"]
 
@@ -51,15 +51,4 @@ def run(
     progress: Progress | None = None,
 ) -> RawTrace:
     """Run BSA; ``truth`` is only handed to the simulator's sensor."""
-    st = np.zeros(2, np.int64)
-
-    def report() -> None:
-        if progress is not None:
-            progress("bsa", int(st[0]), None)
-
-    path, kinds, n, status, ctr = run_kernel(
-        local_kernel,
-        (truth, h, w, start, budget, RULE_SPIRAL_LEFT, st),
-        report if progress else None,
-    )
-    return RawTrace(path[:n], kinds[:n], status, {"searches": int(ctr[1])})
+    return run_local(truth, h, w, start, budget, RULE_SPIRAL_LEFT, "bsa", progress)
