@@ -70,3 +70,13 @@ def test_unsensed_cells_are_exactly_those_out_of_reach(case):
     assert {tuple(c) for c in r.unsensed.tolist()} == {
         tuple(c) for c in np.argwhere(~reach).tolist()
     }
+
+
+@SETTINGS
+@given(grids())
+def test_the_lean_variant_is_safe_complete_and_never_walks_more_on_open_fields(case):
+    g, start = case
+    r = run_checked(g, start=start, skip_sensed=True)
+    assert r.status == "complete"
+    if not g.cells.any():
+        assert r.metrics["moves"] <= gridcover.cover(g, start=start).metrics["moves"]

@@ -29,15 +29,16 @@ class ParamSpec:
     choices: tuple[Any, ...] | None = None
     low: float | None = None
     high: float | None = None
-    type: type = str
+    type: Callable[[Any], Any] = str
 
     def coerce(self, value: Any) -> Any:
         """``value`` (possibly a string from the CLI) as this parameter's type, checked."""
         try:
             v = self.type(value)
         except (TypeError, ValueError):
+            kind = getattr(self.type, "__name__", "value").lstrip("_")
             raise InvalidParameterError(
-                f"parameter {self.name}={value!r}: expected {self.type.__name__}"
+                f"parameter {self.name}={value!r}: expected {kind}"
             ) from None
         if self.choices is not None and v not in self.choices:
             opts = ", ".join(map(str, self.choices))
@@ -81,6 +82,18 @@ class PlannerSpec:
         return {p.name: p.coerce(given.get(p.name, p.default)) for p in self.params}
 
 
+def _boolean(value: Any) -> bool:
+    """A boolean parameter from Python or the CLI (true/false, yes/no, 1/0, on/off)."""
+    if isinstance(value, bool):
+        return value
+    text = str(value).strip().lower()
+    if text in ("1", "true", "yes", "on"):
+        return True
+    if text in ("0", "false", "no", "off"):
+        return False
+    raise ValueError(f"not a boolean: {value!r}")
+
+
 PLANNERS: dict[str, PlannerSpec] = {
     "tracc": PlannerSpec(
         name="tracc",
@@ -96,6 +109,13 @@ PLANNERS: dict[str, PlannerSpec] = {
                 "order of the final sweep of unchecked cells: nearest first, or the paper's "
                 "list (id) order",
                 choices=("nearest", "list"),
+            ),
+            ParamSpec(
+                "skip_sensed",
+                False,
+                "better than the paper: skip flow cells whose whole footprint is already "
+                "sensed (the paper walks to every flow cell)",
+                type=_boolean,
             ),
         ),
     ),

@@ -99,6 +99,7 @@ __all__ = ["flow_layout", "flow_path", "precompile", "run", "warm"]
 
 _FREE = K.FREE
 _UNKNOWN = K.UNKNOWN
+_UNREACHABLE = K.UNREACHABLE
 
 
 def flow_layout(h: int, w: int, start: tuple[int, int]) -> tuple[int, int, bool, bool, int]:
@@ -198,6 +199,19 @@ def _walk(
 
 
 @jit
+def _footprint_known(know: NDArray[np.uint8], h: int, w: int, t: int) -> bool:
+    """Whether ``t`` and its in-grid neighbours are all sensed already."""
+    if know[t] == _UNKNOWN or know[t] == _UNREACHABLE:
+        return False
+    r = t // w
+    c = t - r * w
+    for j, ok in ((t - w, r > 0), (t - 1, c > 0), (t + 1, c < w - 1), (t + w, r < h - 1)):
+        if ok and (know[j] == _UNKNOWN or know[j] == _UNREACHABLE):
+            return False
+    return True
+
+
+@jit
 def _phases(
     truth: NDArray[np.uint8],
     know: NDArray[np.uint8],
@@ -215,6 +229,7 @@ def _phases(
     nflow: int,
     sweep_list: bool,
     budget: int,
+    skip_sensed: bool,
 ) -> int:
     """Run from state ``st`` until the end (RUN_OK), a stop, or RUN_FULL (``st[_NEED]``)."""
     cap = path.shape[0]
@@ -236,6 +251,9 @@ def _phases(
             k += 1
             continue
         if kt != _FREE and kt != _UNKNOWN:  # unsafe, outside or proved unreachable
+            k += 1
+            continue
+        if skip_sensed and _footprint_known(know, h, w, t):  # the lean variant
             k += 1
             continue
         if prev == k - 1 and kt == _FREE:  # the next flow cell, next to the agent
@@ -477,6 +495,7 @@ def _tracc_kernel(
     budget: int,
     capacity: int,
     st: NDArray[np.int64],
+    skip_sensed: bool,
 ) -> tuple[NDArray[np.int32], NDArray[np.uint8], int, int, NDArray[np.int64]]:
     n_cells = h * w
     know = np.zeros(n_cells, np.uint8)
@@ -506,6 +525,7 @@ def _tracc_kernel(
             nflow,
             sweep_list,
             budget,
+            skip_sensed,
         )
         if status != RUN_FULL:
             break
@@ -546,6 +566,7 @@ def run(
         budget,
         nflow + nflow // 4 + 16,
         st,
+        bool(params["skip_sensed"]),
     )
 
     def report() -> None:
@@ -579,7 +600,9 @@ def precompile(part: str) -> None:
     if part == "sweep":
         _sweep_nearest(truth, know, 1, 1, path, kinds, st, lab, queue, ctr, -1)
     else:
-        _phases(truth, know, 1, 1, path, kinds, st, lab, queue, ctr, 0, False, False, 1, True, -1)
+        _phases(
+            truth, know, 1, 1, path, kinds, st, lab, queue, ctr, 0, False, False, 1, True, -1, False
+        )
 
 
 def warm(also: Callable[[], None] | None = None) -> None:
