@@ -8,7 +8,7 @@ owned by a run. Only the simulator's sensor (:mod:`gridcover.sensors`) turns an
 
 from __future__ import annotations
 
-__all__ = ["FREE", "OBSTACLE", "OUTSIDE", "UNKNOWN", "UNREACHABLE", "is_sensed_code"]
+__all__ = ["FREE", "OBSTACLE", "OUTSIDE", "UNKNOWN", "UNREACHABLE"]
 
 UNKNOWN: int = 0
 """Not sensed yet (the paper's *unchecked* cell)."""
@@ -23,8 +23,3 @@ UNREACHABLE: int = 4
 
 Passable cells only ever become unsafe, never the reverse, so this mark is permanent.
 """
-
-
-def is_sensed_code(code: int) -> bool:
-    """True for the codes of a sensed cell."""
-    return code in (FREE, OBSTACLE, OUTSIDE)

@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 from gridcover import knowledge as K
 from gridcover._jit import jit
 
-__all__ = ["CROSS_OFFSETS", "footprint_cross", "sense_cross"]
+__all__ = ["CROSS_OFFSETS", "sense_cross"]
 
 #: ``(drow, dcol)`` offsets of the cardinal-cross footprint, the cell itself first.
 CROSS_OFFSETS: tuple[tuple[int, int], ...] = ((0, 0), (-1, 0), (0, -1), (0, 1), (1, 0))
@@ -51,17 +51,3 @@ def sense_cross(truth: NDArray[np.uint8], know: NDArray[np.uint8], h: int, w: in
     if r < h - 1:
         new_unsafe += _sense_one(truth, know, i + w)
     return new_unsafe
-
-
-def footprint_cross(cells: NDArray[np.int64], shape: tuple[int, int]) -> NDArray[np.bool_]:
-    """Boolean mask of every cell sensed from the ``(n, 2)`` array of ``cells``."""
-    h, w = shape
-    mask = np.zeros((h, w), dtype=bool)
-    if len(cells) == 0:
-        return mask
-    r, c = cells[:, 0], cells[:, 1]
-    for dr, dc in CROSS_OFFSETS:
-        rr, cc = r + dr, c + dc
-        ok = (rr >= 0) & (rr < h) & (cc >= 0) & (cc < w)
-        mask[rr[ok], cc[ok]] = True
-    return mask
