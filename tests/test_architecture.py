@@ -8,17 +8,19 @@ from pathlib import Path
 import gridcover
 
 SRC = Path(gridcover.__file__).parent
-PLANNERS = sorted((SRC / "planners").glob("*.py"))
+PLANNERS = sorted((SRC / "planners").rglob("*.py"))
 
 # which package modules each layer may import (docs/architecture.md)
 ALLOWED = {
     "grid": {"errors"},
-    "knowledge": set(),
+    "knowledge": {"grid"},
+    "motion": set(),
+    "trace": set(),
     "sensors": {"knowledge"},
-    "planners": {"errors", "knowledge", "sensors", "sim", "planners"},
-    "sim": {"knowledge", "grid", "sensors", "planners", "result", "metrics"},
+    "planners": {"errors", "knowledge", "motion", "sim", "trace", "planners"},
+    "sim": {"knowledge", "motion", "sensors", "trace"},
     "metrics": {"grid"},
-    "result": {"errors", "grid", "metrics", "sim"},
+    "result": {"errors", "grid", "metrics", "trace"},
     "verify": {"grid"},
 }
 
@@ -54,9 +56,9 @@ def test_imports_point_one_way():
 def test_planners_never_read_the_truth():
     """In planner modules the truth array is only ever passed on, never subscripted or read.
 
-    It may be passed to the simulator's sensor or its ``walk`` (which only senses with it,
+    It may be passed to the simulator's ``step`` or ``walk`` (which only sense with it,
     checked below), or to another function of a planner module (which this test checks in
-    turn).
+    turn) — never to the sensor itself: a planner moves and senses only through the step.
     """
     local = {
         node.name
@@ -79,7 +81,7 @@ def test_planners_never_read_the_truth():
                 )
                 for a in node.args:
                     if isinstance(a, ast.Name) and a.id == "truth":
-                        assert fn in ("sense_cross", "walk") or fn in local, (
+                        assert fn in ("step", "walk") or fn in local, (
                             f"{f.name}:{node.lineno} passes truth to {fn}"
                         )
 
@@ -100,15 +102,28 @@ def test_public_api_is_explicit():
     assert (SRC / "py.typed").exists()
 
 
-def test_the_simulators_walk_only_senses_with_the_truth():
+def test_the_simulator_only_senses_with_the_truth():
+    """In sim.py the truth is never read: it goes to the sensor (from ``step`` and ``begin``),
+    on to ``step`` and ``begin`` (from ``walk`` and ``drive``), or into the kernel's
+    arguments (``drive``), and nowhere else."""
     tree = ast.parse((SRC / "sim.py").read_text())
-    (walk,) = [n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef) and n.name == "walk"]
-    uses = [n for n in ast.walk(walk) if isinstance(n, ast.Name) and n.id == "truth"]
-    calls = [
-        n
-        for n in ast.walk(walk)
-        if isinstance(n, ast.Call)
-        and any(isinstance(a, ast.Name) and a.id == "truth" for a in n.args)
-    ]
-    assert [c.func.id for c in calls] == ["sense_cross"]  # type: ignore[attr-defined]
-    assert len(uses) == 1  # that call, and nothing else
+    passed_on = set()
+    for c in ast.walk(tree):
+        if isinstance(c, ast.Call) and isinstance(c.func, ast.Name):
+            for a in c.args:
+                if isinstance(a, ast.Name) and a.id == "truth":
+                    assert c.func.id in {"sense_cross", "step", "begin"}, c.func.id
+                    passed_on.add(id(a))
+                if isinstance(a, ast.Tuple) and c.func.id == "run_kernel":
+                    passed_on |= {id(e) for e in a.elts if isinstance(e, ast.Name)}
+    for n in ast.walk(tree):
+        if isinstance(n, ast.Name) and n.id == "truth" and isinstance(n.ctx, ast.Load):
+            assert id(n) in passed_on, f"sim.py:{n.lineno} uses the truth otherwise"
+
+
+def test_only_the_simulator_calls_the_sensor():
+    for f in sorted(SRC.rglob("*.py")):
+        if f.name in ("sensors.py", "sim.py"):
+            continue
+        text = f.read_text()
+        assert "sense_cross" not in text, f"{f.relative_to(SRC)} names the sensor"

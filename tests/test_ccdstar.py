@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import heapq
 
 import numpy as np
@@ -13,7 +14,8 @@ import gridcover
 import gridcover.generate as G
 from gridcover import Grid
 from gridcover.planners import ccdstar
-from gridcover.sim import STEP_FLOW
+from gridcover.sim import drive
+from gridcover.trace import STEP_FLOW
 
 INF = 1 << 60
 
@@ -139,10 +141,14 @@ def test_lazy_repair_gives_the_same_run_as_the_eager_one():
         for a, radius in ((20, 2), (0, 1), (300, 3)):
             runs = []
             for lazy in (True, False):
-                out = ccdstar._kernel(
-                    truth, h, w, start, -1, a, radius, lazy, np.zeros(2, np.int64)
+                kernel = dataclasses.replace(
+                    ccdstar.KERNEL,
+                    init=lambda h, w, s, p, lazy=lazy: ccdstar.KERNEL.init(h, w, s, p)._replace(
+                        lazy=lazy
+                    ),
                 )
-                runs.append(out[0][: out[2]].copy())
+                raw = drive(kernel, truth, h, w, start, {"alpha": a / 100, "radius": radius}, -1)
+                runs.append(raw.path.copy())
             assert np.array_equal(runs[0], runs[1]), (seed, a, radius)
 
 

@@ -11,7 +11,8 @@ import gridcover
 import gridcover.generate as G
 from gridcover import Grid
 from gridcover import knowledge as K
-from gridcover.planners._search import cidt_path, new_scratch
+from gridcover.planners._cidt import cidt_path
+from gridcover.planners._search.scratch import new_scratch
 from test_planner_contract import reference_maps
 
 

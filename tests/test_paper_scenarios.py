@@ -38,7 +38,7 @@ def test_fig2_follows_the_flow_path_in_70_moves():
     assert round(r.metrics["flow_redundancy"] * 100, 2) == 45.45
     assert r.status == "complete"
     assert len(r.unsensed) == 0 and len(r.obstacles_found) == 0
-    assert set(r.step_kinds[1:].tolist()) == {gridcover.sim.STEP_FLOW}
+    assert set(r.step_kinds[1:].tolist()) == {gridcover.trace.STEP_FLOW}
 
 
 def test_fig3_detours_around_c5():
@@ -47,8 +47,8 @@ def test_fig3_detours_around_c5():
     assert ids(r.obstacles_found) == ["C5"]
     # the diverted segment is marked as such, the rest of the lane is flow again
     kinds = r.step_kinds.tolist()
-    assert kinds[4:8] == [gridcover.sim.STEP_DETOUR] * 4
-    assert kinds[8] == gridcover.sim.STEP_FLOW
+    assert kinds[4:8] == [gridcover.trace.STEP_DETOUR] * 4
+    assert kinds[8] == gridcover.trace.STEP_FLOW
     assert r.metrics["moves"] == 72
 
 
@@ -73,7 +73,7 @@ def test_fig5_sweeps_c60_c62_and_discards_c121():
     e = path.index("C111")
     # C60 and C62 are sensed after E, through C61
     assert "C61" in path[e:] and "C61" not in path[:e]
-    assert all(k == gridcover.sim.STEP_SWEEP for k in r.step_kinds[e + 1 :])
+    assert all(k == gridcover.trace.STEP_SWEEP for k in r.step_kinds[e + 1 :])
 
 
 def test_fig5_needs_ties_to_prefer_the_upward_route():

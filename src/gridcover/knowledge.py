@@ -1,23 +1,25 @@
 """What the agent knows about each cell: the codes of the knowledge array.
 
 The knowledge array is a flat ``uint8`` array with one entry per cell (``row * W + col``),
-owned by a run. Only the simulator's sensor (:mod:`gridcover.sensors`) turns an
-:data:`UNKNOWN` cell into a sensed one; planners read it and may mark unknown cells
-:data:`UNREACHABLE` once a search has proved them so.
+owned by a run's :class:`~gridcover.sim.Agent`. gridcover has **one set of cell codes**: a
+sensed cell is known as what it is — the ground truth's own codes :data:`FREE`,
+:data:`OBSTACLE` and :data:`OUTSIDE` (:mod:`gridcover.grid`) — and the knowledge array adds
+two codes of its own, :data:`UNKNOWN` and :data:`UNREACHABLE`. So sensing is a copy
+(``know[i] = truth[i]``), and a code means the same wherever it appears.
+
+Only the simulator's sensor (:mod:`gridcover.sensors`) turns an :data:`UNKNOWN` cell into a
+sensed one; planners read the array and may mark unknown cells :data:`UNREACHABLE` once a
+search has proved them so.
 """
 
 from __future__ import annotations
 
+from gridcover.grid import FREE, OBSTACLE, OUTSIDE
+
 __all__ = ["FREE", "OBSTACLE", "OUTSIDE", "UNKNOWN", "UNREACHABLE"]
 
-UNKNOWN: int = 0
+UNKNOWN: int = 3
 """Not sensed yet (the paper's *unchecked* cell)."""
-FREE: int = 1
-"""Sensed, safe to enter."""
-OBSTACLE: int = 2
-"""Sensed, an obstacle (the paper's *unsafe* cell)."""
-OUTSIDE: int = 3
-"""Sensed, outside the area: never entered, not counted."""
 UNREACHABLE: int = 4
 """Not sensed, and proved unreachable from the agent through cells not known unsafe.
 

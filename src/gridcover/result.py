@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from gridcover._jit import jit
 from gridcover.grid import Cell, Grid
 from gridcover.metrics import summarise
-from gridcover.sim import RUN_BUDGET, RUN_ILLEGAL, RawTrace
+from gridcover.trace import RUN_BUDGET, RUN_ILLEGAL, RUN_PAUSE, RawTrace
 
 __all__ = ["SCHEMA", "STATUSES", "CoverageResult", "build_result", "read_result"]
 
@@ -46,7 +46,7 @@ class CoverageResult:
     path
         ``(n, 2)`` ``int32`` array of every cell occupied, in order, start first.
     step_kinds
-        ``(n,)`` ``uint8``: how each path cell was reached — see ``gridcover.sim.STEP_*``
+        ``(n,)`` ``uint8``: how each path cell was reached — see ``gridcover.trace.STEP_*``
         (0 start, 1 flow path, 2 diverted path, 3 final sweep).
     obstacles_found
         ``(k, 2)`` obstacle cells the agent sensed.
@@ -204,7 +204,7 @@ def _write_array(f: IO[str], a: NDArray[Any]) -> None:
 def build_result(
     grid: Grid,
     start: Cell,
-    spec: Any,
+    planner: str,
     params: dict[str, Any],
     raw: RawTrace,
     seconds: float,
@@ -220,10 +220,12 @@ def build_result(
         status = "budget_exhausted"
     elif raw.status == RUN_ILLEGAL:
         status = "illegal_move"
+    elif raw.status == RUN_PAUSE:
+        raise ValueError("a run stopped before a move (paused) has no result yet")
     else:
         status = "complete" if metrics["coverage"] >= 1.0 else "incomplete"
     return CoverageResult(
-        planner=spec.name,
+        planner=planner,
         params=params,
         grid=grid,
         start=start,

@@ -2,8 +2,9 @@
 
 The only sensor so far is the paper's: on entering a cell the agent senses that cell and its
 four cardinal neighbours (front, back, left, right). :func:`sense_cross` is the one place in
-the package where a run's ground truth is read; planners hand the truth array to it without
-reading it themselves (a test in ``tests/test_architecture.py`` checks this).
+the package where a run's ground truth is read, and only the simulator's step
+(:mod:`gridcover.sim`) calls it; planners hand the truth array on without reading it (a test
+in ``tests/test_architecture.py`` checks both).
 """
 
 from __future__ import annotations
@@ -12,27 +13,27 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gridcover import knowledge as K
-from gridcover._jit import jit
+from gridcover._jit import jit_noalloc
 
 __all__ = ["CROSS_OFFSETS", "sense_cross"]
 
 #: ``(drow, dcol)`` offsets of the cardinal-cross footprint, the cell itself first.
 CROSS_OFFSETS: tuple[tuple[int, int], ...] = ((0, 0), (-1, 0), (0, -1), (0, 1), (1, 0))
 
-_K_UNKNOWN = K.UNKNOWN
-_K_FREE = K.FREE
+_UNKNOWN = K.UNKNOWN
+_FREE = K.FREE
 
 
-@jit
+@jit_noalloc
 def _sense_one(truth: NDArray[np.uint8], know: NDArray[np.uint8], i: int) -> int:
-    if know[i] == _K_UNKNOWN:
+    if know[i] == _UNKNOWN:
         t = truth[i]
-        know[i] = _K_FREE + t  # FREE=0 -> 1, OBSTACLE=1 -> 2, OUTSIDE=2 -> 3
-        return 1 if t != 0 else 0
+        know[i] = t  # the knowledge array uses the truth's own codes (gridcover.knowledge)
+        return 1 if t != _FREE else 0
     return 0
 
 
-@jit
+@jit_noalloc
 def sense_cross(truth: NDArray[np.uint8], know: NDArray[np.uint8], h: int, w: int, i: int) -> int:
     """Sense cell ``i`` (flat index) and its in-bounds cardinal neighbours.
 

@@ -1,160 +1,357 @@
-"""The simulator: runs a planner against a ground truth and records the trace.
+"""The simulator: the agent, the one step every planner moves by, and the driver of a run.
 
-Two layers:
+Three layers, from the inside out:
 
-* compiled primitives used inside planner kernels — :func:`enter` (the only way an agent
-  moves: it checks the step is to a 4-neighbour already sensed free and records it) and
-  the growable trace buffers;
-* :func:`simulate`, the Python driver that prepares the arrays, calls the planner's kernel
-  and turns its raw trace into a :class:`~gridcover.result.CoverageResult`.
+* **The agent** (:class:`Agent`): what a run owns — the knowledge array, the visited marks,
+  the trace (path and step kinds) and a small control array (path length, budget, the
+  pending walk, the pause handshake). It is made by :func:`new_agent` and lives in flat
+  numpy arrays, so the whole run stays in compiled code.
+* **The step primitive** (:func:`step`, compiled): the only way an agent moves. It owns the
+  budget, the step check (a 4-neighbour, known free), the trace, the visited mark and the
+  sensing (the cardinal cross, :func:`gridcover.sensors.sense_cross`). :func:`walk` carries a
+  planned sequence out through it: the *pending walk* is kept in the agent, so a walk can
+  stop at any step and go on later.
+* **The driver** (:func:`drive`): runs a planner's :class:`Kernel` — ``state = init(...)``,
+  then ``resume(truth, agent, state)`` until it is done — and returns a
+  :class:`~gridcover.trace.RawTrace`.
 
-The whole run stays inside compiled code: no Python object per cell or per step.
+**Pausing.** A kernel is *resumable*: whenever a step or a walk returns a code other than
+:data:`~gridcover.trace.RUN_OK`, the kernel returns at once with its state saved (in the
+agent and in its own state arrays), and calling ``resume`` again carries on exactly where it
+stopped, asking for the same move again. The simulator uses this for two things: to grow the
+trace buffers (:data:`~gridcover.trace.RUN_FULL`, inside the kernels) and to hand each move to
+the outside before it happens (:data:`~gridcover.trace.RUN_PAUSE`, when the agent is made
+with ``pause=True``): the run stops before the move, :func:`wanted` tells which cell it wants,
+and after :func:`grant` the next ``resume`` makes the move and senses. That is the
+handshake a mission on a real robot needs (drive there, read the sensor, go on); the tests
+pause every planner before every move and check the path is the same as without pauses.
 """
 
 from __future__ import annotations
 
 import threading
-import time
 from collections.abc import Callable
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from gridcover import knowledge as K
-from gridcover._jit import jit
-from gridcover.grid import Cell, Grid
+from gridcover._jit import jit, jit_noalloc
+from gridcover.motion import is_step
 from gridcover.sensors import sense_cross
+from gridcover.trace import (
+    RUN_BUDGET,
+    RUN_FULL,
+    RUN_ILLEGAL,
+    RUN_OK,
+    RUN_PAUSE,
+    STEP_START,
+    RawTrace,
+)
 
 __all__ = [
-    "ENTER_FULL",
-    "ENTER_ILLEGAL",
-    "RUN_BUDGET",
-    "RUN_FULL",
-    "RUN_ILLEGAL",
-    "RUN_OK",
-    "STEP_DETOUR",
-    "STEP_FLOW",
-    "STEP_START",
-    "STEP_SWEEP",
+    "Agent",
+    "Kernel",
     "Progress",
-    "RawTrace",
-    "enter",
-    "grow_trace",
-    "new_trace",
+    "begin",
+    "drive",
+    "grant",
+    "grow",
+    "here",
+    "moves_done",
+    "new_agent",
+    "plan_walk",
     "run_kernel",
-    "simulate",
+    "step",
+    "upcoming",
     "walk",
+    "walk_kind",
+    "walking",
+    "wanted",
 ]
 
-#: Kinds of step recorded with each path cell (``CoverageResult.step_kinds``).
-STEP_START = 0  #: the start cell
-STEP_FLOW = 1  #: a move along the flow path, from one flow cell to the next
-STEP_DETOUR = 2  #: a move of a diverted path (around an obstacle, or to a flow cell)
-STEP_SWEEP = 3  #: a move of the final sweep to unchecked cells
-
-#: Raw status codes a kernel returns.
-RUN_OK = 0
-RUN_BUDGET = 1
-RUN_ILLEGAL = 2
-RUN_FULL = 3  #: internal: the trace buffers are full; grow them and resume
-
-#: What :func:`enter` returns instead of a length when it refuses a move.
-ENTER_ILLEGAL = -1
-ENTER_FULL = -2
-
-_K_FREE = K.FREE
+_FREE = K.FREE
+_UNKNOWN = K.UNKNOWN
 
 
-@jit
-def new_trace(capacity: int) -> tuple[NDArray[np.int32], NDArray[np.uint8]]:
-    """Empty path and step-kind buffers of ``capacity`` (at least 16)."""
+class Agent(NamedTuple):
+    """The agent of a run (a named tuple, so that compiled code can carry it)."""
+
+    h: int  #: the grid's height
+    w: int  #: the grid's width
+    know: NDArray[np.uint8]  #: the knowledge array (:mod:`gridcover.knowledge`)
+    visited: NDArray[np.uint8]  #: 1 for every cell the agent has stood on
+    path: NDArray[np.int32]  #: the trace buffer: the first ``ctl[0]`` cells are the path
+    kinds: NDArray[np.uint8]  #: the step kinds, beside ``path``
+    ctl: NDArray[np.int64]  #: the control slots (below)
+
+
+# the control slots (``Agent.ctl``)
+_N = 0  # path length: the agent stands on path[N - 1]
+_BUDGET = 1  # the largest number of moves, -1: none
+_PAUSE = 2  # 1: stop before every move until the outside grants it
+_WANT = 3  # the move a paused run asks for
+_GRANTED = 4  # 1: the move WANT may happen
+_PAUSES = 5  # how many times the run has paused
+_PLAN_LEN = 6  # the pending walk is plan[:PLAN_LEN] (0: none)
+_PLAN_POS = 7  # how much of it is walked
+_PLAN_KIND = 8  # the step kind it records
+_PLAN_GOAL = 9  # it ends once this cell is sensed (-1: no such cell)
+_PLAN_REPLAN = 10  # 1: it ends when a newly sensed unsafe cell lies on its rest
+CTL_SIZE = 16
+
+
+def new_agent(h: int, w: int, budget: int, capacity: int, *, pause: bool = False) -> Agent:
+    """A fresh agent for an ``h`` x ``w`` grid: nothing known, an empty trace with room for
+    ``capacity`` cells, at most ``budget`` moves (``-1``: none). With ``pause`` the run stops
+    before every move (see the module's *Pausing*)."""
+    n = h * w
+    ctl = np.zeros(CTL_SIZE, np.int64)
+    ctl[_BUDGET] = budget
+    ctl[_PAUSE] = 1 if pause else 0
     cap = max(16, capacity)
-    return np.empty(cap, np.int32), np.empty(cap, np.uint8)
+    return Agent(
+        int(h),
+        int(w),
+        np.full(n, _UNKNOWN, np.uint8),
+        np.zeros(n, np.uint8),
+        np.empty(cap, np.int32),
+        np.empty(cap, np.uint8),
+        ctl,
+    )
+
+
+@jit_noalloc
+def begin(ag: Agent, truth: NDArray[np.uint8], start: int) -> None:
+    """Put the agent on ``start`` (the first cell of the trace) and sense from there."""
+    ag.path[0] = start
+    ag.kinds[0] = STEP_START
+    ag.ctl[_N] = 1
+    ag.visited[start] = 1
+    sense_cross(truth, ag.know, ag.h, ag.w, start)
 
 
 @jit
-def grow_trace(
-    path: NDArray[np.int32], kinds: NDArray[np.uint8], n: int, need: int
-) -> tuple[NDArray[np.int32], NDArray[np.uint8]]:
-    """Buffers holding the first ``n`` steps with room for at least ``need`` (grows ×1.5)."""
-    cap = max(need, path.shape[0] + path.shape[0] // 2 + 16)
+def grow(ag: Agent) -> Agent:
+    """The agent with bigger trace buffers (x1.5), after a step found them full
+    (:data:`~gridcover.trace.RUN_FULL`)."""
+    path = ag.path
+    cap = path.shape[0] + path.shape[0] // 2 + 16
     p2 = np.empty(cap, np.int32)
     k2 = np.empty(cap, np.uint8)
-    for q in range(n):  # an explicit loop: a slice copy drags in slow-to-compile checks
+    for q in range(ag.ctl[_N]):  # an explicit loop: a slice copy drags in slow-to-compile checks
         p2[q] = path[q]
-        k2[q] = kinds[q]
-    return p2, k2
+        k2[q] = ag.kinds[q]
+    return Agent(ag.h, ag.w, ag.know, ag.visited, p2, k2, ag.ctl)
 
 
-@jit
-def enter(
-    know: NDArray[np.uint8],
-    w: int,
-    path: NDArray[np.int32],
-    kinds: NDArray[np.uint8],
-    n: int,
-    nxt: int,
-    kind: int,
-) -> int:
-    """Move the agent from ``path[n-1]`` into cell ``nxt`` and record the step.
+@jit_noalloc
+def here(ag: Agent) -> int:
+    """The cell the agent stands on."""
+    return int(ag.path[ag.ctl[_N] - 1])
 
-    Returns the new path length, :data:`ENTER_ILLEGAL` if the move is not to a 4-neighbour
-    or not into a cell sensed free, or :data:`ENTER_FULL` if the buffers have no room
-    (nothing is written then; the kernel grows them with :func:`grow_trace` and resumes).
-    The caller senses next.
+
+@jit_noalloc
+def step(ag: Agent, truth: NDArray[np.uint8], nxt: int, kind: int) -> int:
+    """Move the agent into ``nxt``, record the step as ``kind``, mark it visited and sense.
+
+    The one way an agent moves. In order: a spent budget stops the run
+    (:data:`~gridcover.trace.RUN_BUDGET`); a move that is not to a 4-neighbour, or not into a
+    cell known free, is refused (:data:`~gridcover.trace.RUN_ILLEGAL`); a full trace buffer
+    asks for :func:`grow` (:data:`~gridcover.trace.RUN_FULL`); a pausing agent stops before a
+    move not yet granted (:data:`~gridcover.trace.RUN_PAUSE`). Each of these returns
+    ``-code`` and changes nothing but the pause handshake. Otherwise the move is made and
+    the result is how many unsafe cells the sensing found that were not known before
+    (``>= 0``), so a planner knows when to replan.
     """
-    cur = path[n - 1]
-    d = nxt - cur
-    if not (d == w or d == -w or (d == 1 and nxt % w != 0) or (d == -1 and cur % w != 0)):
-        return ENTER_ILLEGAL
-    if know[nxt] != _K_FREE:
-        return ENTER_ILLEGAL
-    if n >= path.shape[0]:
-        return ENTER_FULL
-    path[n] = nxt
-    kinds[n] = kind
-    return n + 1
+    ctl = ag.ctl
+    n = ctl[_N]
+    budget = ctl[_BUDGET]
+    if budget >= 0 and n - 1 >= budget:
+        return -RUN_BUDGET
+    know = ag.know
+    w = ag.w
+    if nxt < 0 or nxt >= know.shape[0] or not is_step(w, ag.path[n - 1], nxt):
+        return -RUN_ILLEGAL
+    if know[nxt] != _FREE:
+        return -RUN_ILLEGAL
+    if n >= ag.path.shape[0]:
+        return -RUN_FULL
+    if ctl[_PAUSE] != 0:
+        if ctl[_GRANTED] == 0 or ctl[_WANT] != nxt:
+            ctl[_WANT] = nxt
+            ctl[_GRANTED] = 0
+            ctl[_PAUSES] += 1
+            return -RUN_PAUSE
+        ctl[_GRANTED] = 0
+    ag.path[n] = nxt
+    ag.kinds[n] = kind
+    ctl[_N] = n + 1
+    ag.visited[nxt] = 1
+    return sense_cross(truth, know, ag.h, w, nxt)
 
 
-@jit
-def walk(
-    truth: NDArray[np.uint8],
-    know: NDArray[np.uint8],
-    visited: NDArray[np.uint8],
-    h: int,
-    w: int,
-    path: NDArray[np.int32],
-    kinds: NDArray[np.uint8],
-    n: int,
-    seq: NDArray[np.int32],
-    m: int,
-    kind: int,
-    budget: int,
-) -> tuple[NDArray[np.int32], NDArray[np.uint8], int, int]:
-    """Walk the agent along ``seq[:m]``: each step through :func:`enter`, then marked
-    visited and sensed; stops when the move ``budget`` (``< 0``: none) is spent.
+@jit_noalloc
+def plan_walk(ag: Agent, m: int, kind: int, goal: int, replan: bool) -> None:
+    """Make ``plan[:m]`` (the array later given to :func:`walk`) the agent's pending walk,
+    recorded as ``kind``. It ends at its last cell, or once ``goal`` (``>= 0``) is sensed,
+    or — with ``replan`` — as soon as a newly sensed unsafe cell lies on the rest of it."""
+    ctl = ag.ctl
+    ctl[_PLAN_LEN] = m
+    ctl[_PLAN_POS] = 0
+    ctl[_PLAN_KIND] = kind
+    ctl[_PLAN_GOAL] = goal
+    ctl[_PLAN_REPLAN] = 1 if replan else 0
 
-    Returns ``(path, kinds, n, status)`` — the buffers (grown if needed), the new length and
-    :data:`RUN_OK`, :data:`RUN_BUDGET` or :data:`RUN_ILLEGAL`. The agent is at
-    ``path[n - 1]`` afterwards. For planners that re-decide only between walks.
+
+@jit_noalloc
+def upcoming(ag: Agent, plan: NDArray[np.int32]) -> int:
+    """The cell the pending walk along ``plan`` steps into next."""
+    return int(plan[ag.ctl[_PLAN_POS]])
+
+
+@jit_noalloc
+def walking(ag: Agent) -> bool:
+    """Whether a walk is pending (planned by :func:`plan_walk`, not yet ended)."""
+    return bool(ag.ctl[_PLAN_LEN] > 0)
+
+
+@jit_noalloc
+def walk_kind(ag: Agent) -> int:
+    """The step kind of the pending (or the last) walk."""
+    return int(ag.ctl[_PLAN_KIND])
+
+
+@jit_noalloc
+def _plan_blocked(know: NDArray[np.uint8], plan: NDArray[np.int32], frm: int, to: int) -> bool:
+    for q in range(frm, to):
+        k = know[plan[q]]
+        if k != _FREE and k != _UNKNOWN:
+            return True
+    return False
+
+
+@jit_noalloc
+def walk(ag: Agent, truth: NDArray[np.uint8], plan: NDArray[np.int32], steps: int) -> int:
+    """Go on with the pending walk along ``plan``, step by step through :func:`step`, for at
+    most ``steps`` steps (``< 0``: until it ends).
+
+    Returns :data:`~gridcover.trace.RUN_OK` when the walk ended or took its ``steps``
+    (:func:`walking` tells which), or the code a step stopped with — the walk then stays
+    pending, and the next call goes on from there (after :func:`grow`, for
+    :data:`~gridcover.trace.RUN_FULL`).
     """
-    if n + m > path.shape[0]:
-        path, kinds = grow_trace(path, kinds, n, n + m)
-    for q in range(m):
-        if budget >= 0 and n - 1 >= budget:
-            return path, kinds, n, RUN_BUDGET
-        n2 = enter(know, w, path, kinds, n, seq[q], kind)
-        if n2 < 0:
-            return path, kinds, n, RUN_ILLEGAL
-        n = n2
-        visited[seq[q]] = 1
-        sense_cross(truth, know, h, w, seq[q])
-    return path, kinds, n, RUN_OK
+    ctl = ag.ctl
+    m = ctl[_PLAN_LEN]
+    q = ctl[_PLAN_POS]
+    kind = ctl[_PLAN_KIND]
+    goal = ctl[_PLAN_GOAL]
+    replan = ctl[_PLAN_REPLAN] != 0
+    know = ag.know
+    taken = 0
+    while q < m:
+        if taken == steps:
+            ctl[_PLAN_POS] = q
+            return RUN_OK
+        r = step(ag, truth, plan[q], kind)
+        if r < 0:
+            ctl[_PLAN_POS] = q
+            return -r
+        q += 1
+        taken += 1
+        if goal >= 0 and know[goal] != _UNKNOWN:
+            break
+        if replan and r > 0 and _plan_blocked(know, plan, q, m):
+            break  # replan (or skip the target, if it turned out unsafe)
+    ctl[_PLAN_LEN] = 0
+    ctl[_PLAN_POS] = 0
+    return RUN_OK
+
+
+def wanted(ag: Agent) -> int:
+    """The cell a paused run wants to move into next."""
+    return int(ag.ctl[_WANT])
+
+
+def grant(ag: Agent) -> None:
+    """Let the move a paused run asked for happen at its next ``resume``."""
+    ag.ctl[_GRANTED] = 1
 
 
 #: ``progress(phase, done, total)``: a planner's report of how far it is (total may be None).
 Progress = Callable[[str, int, "int | None"], None]
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """A planner, as the simulator runs it: the one planner interface.
+
+    * ``init(h, w, start, params) -> state`` — the planner's own state (a named tuple of
+      arrays and numbers; ``start`` a flat index, ``params`` resolved against its spec);
+    * ``resume(truth, agent, state) -> (code, agent, state)`` — compiled; runs until the
+      planner is done (:data:`~gridcover.trace.RUN_OK`) or the simulator stops it (budget,
+      an illegal move, a pause); resumable (see the module's *Pausing*). ``truth`` may only
+      be handed on to :func:`step` and :func:`walk`;
+    * ``capacity(h, w, state) -> int`` — the trace buffers' first size (they grow as needed);
+    * ``progress(agent, state) -> (phase, done, total)`` — read from another thread while the
+      kernel runs, for progress bars;
+    * ``stats(state) -> dict`` — the planner's counters, kept in ``CoverageResult.stats``;
+    * ``warm(also)`` — optional: make sure the compiled code is ready (see ``tracc``).
+    """
+
+    init: Callable[[int, int, int, dict[str, Any]], Any]
+    resume: Callable[..., tuple[int, Agent, Any]]
+    capacity: Callable[[int, int, Any], int]
+    progress: Callable[[Agent, Any], tuple[str, int, int | None]]
+    stats: Callable[[Any], dict[str, Any]]
+    warm: Callable[[Callable[[], None] | None], None] | None = None
+
+
+def moves_done(ag: Agent) -> int:
+    """Moves made so far (for progress reports)."""
+    return int(ag.ctl[_N]) - 1
+
+
+def drive(
+    kernel: Kernel,
+    truth: NDArray[np.uint8],
+    h: int,
+    w: int,
+    start: int,
+    params: dict[str, Any],
+    budget: int,
+    progress: Progress | None = None,
+    *,
+    on_pause: Callable[[Agent], bool] | None = None,
+) -> RawTrace:
+    """Run ``kernel`` from the flat cell ``start``: the simulator's side of a run.
+
+    ``truth`` (the flat ground truth) goes to the sensor only. With ``on_pause``, the agent
+    pauses before every move and ``on_pause(agent)`` is called; it returns whether the move
+    (:func:`wanted`) may happen — the driver then grants it and resumes — or the run stops
+    there (with :data:`~gridcover.trace.RUN_PAUSE`).
+    """
+    state = kernel.init(h, w, start, params)
+    ag = new_agent(h, w, budget, kernel.capacity(h, w, state), pause=on_pause is not None)
+    begin(ag, truth, start)
+    first = ag
+
+    def report() -> None:
+        if progress is not None:
+            progress(*kernel.progress(first, state))
+
+    while True:
+        status, ag, state = run_kernel(
+            kernel.resume, (truth, ag, state), report if progress else None
+        )
+        if status == RUN_PAUSE and on_pause is not None and on_pause(ag):
+            grant(ag)
+            continue
+        break
+    n = int(ag.ctl[_N])
+    return RawTrace(ag.path[:n], ag.kinds[:n], int(status), kernel.stats(state))
 
 
 def run_kernel(
@@ -180,79 +377,3 @@ def run_kernel(
     if "err" in box:
         raise box["err"]
     return box["out"]
-
-
-class RawTrace:
-    """What a planner kernel hands back: flat path, step kinds, raw status, and extras."""
-
-    __slots__ = ("extras", "kinds", "path", "status")
-
-    def __init__(
-        self,
-        path: NDArray[np.int32],
-        kinds: NDArray[np.uint8],
-        status: int,
-        extras: dict[str, Any] | None = None,
-    ) -> None:
-        self.path = path
-        self.kinds = kinds
-        self.status = status
-        self.extras = extras or {}
-
-
-def simulate(
-    grid: Grid,
-    start: Cell,
-    planner: str,
-    params: dict[str, Any],
-    budget: int | None = None,
-    progress: Progress | None = None,
-) -> Any:
-    """Run ``planner`` on ``grid`` from ``start``; return a :class:`CoverageResult`.
-
-    The planner gets the truth only as an opaque argument for the simulator's sensor (or, if
-    it declares itself offline, as a map it may read).
-    """
-    from gridcover.planners import get_planner
-    from gridcover.result import build_result
-
-    spec = get_planner(planner)
-    values = spec.resolve_params(params)
-    truth = np.ascontiguousarray(grid.cells).reshape(-1)
-    h, w = grid.shape
-    lim = -1 if budget is None else int(budget)
-    run = spec.load()
-    _warm(spec.name, run, values)
-    t0 = time.perf_counter()
-    if progress is None:
-        raw: RawTrace = run(truth, h, w, start[0] * w + start[1], values, lim)
-    else:
-        raw = run(truth, h, w, start[0] * w + start[1], values, lim, progress=progress)
-    seconds = time.perf_counter() - t0
-    if progress is not None:
-        progress("metrics", 0, None)
-    return build_result(grid, start, spec, values, raw, seconds)
-
-
-_WARMED: set[str] = set()
-
-
-def _warm(name: str, run: Callable[..., Any], params: dict[str, Any]) -> None:
-    """Compile (or load from the disk cache) ``run``'s kernels on a 1x1 field, once per
-    process, so the ``seconds`` metric times the run and not the compiler."""
-    if name in _WARMED:
-        return
-    import importlib
-    import sys
-
-    warm = getattr(
-        sys.modules.get(run.__module__) or importlib.import_module(run.__module__), "warm", None
-    )
-    if warm is not None:  # a planner may compile on both cores when nothing is cached yet
-        from gridcover.metrics import precompile
-
-        warm(precompile)
-    truth = np.zeros(1, np.uint8)
-    truth.setflags(write=False)  # as a Grid's cells are: numba types read-only arrays apart
-    run(truth, 1, 1, 0, params, -1)
-    _WARMED.add(name)

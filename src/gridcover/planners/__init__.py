@@ -63,13 +63,12 @@ class PlannerSpec:
     sensor: str = "cross"
     complete: bool = True
     params: tuple[ParamSpec, ...] = field(default_factory=tuple)
-    entry: str = "run"  #: the module's function to call (one module may hold two variants)
+    entry: str = "KERNEL"  #: the module's :class:`~gridcover.sim.Kernel` (a module may hold two)
 
-    def load(self) -> Callable[..., Any]:
-        """Import the planner's module and return its entry function (``run``)."""
+    def load(self) -> Any:
+        """Import the planner's module and return its :class:`~gridcover.sim.Kernel`."""
         mod = importlib.import_module(self.module)
-        fn: Callable[..., Any] = getattr(mod, self.entry)
-        return fn
+        return getattr(mod, self.entry)
 
     def resolve_params(self, given: dict[str, Any]) -> dict[str, Any]:
         """Defaults overlaid with ``given``, each checked against its declaration."""
@@ -157,7 +156,7 @@ PLANNERS: dict[str, PlannerSpec] = {
         citation="Gabriely & Rimon (2003), Competitive on-line coverage of grid environments "
         "by a mobile robot, Computational Geometry 24:197-224",
         module="gridcover.planners.spiral_stc",
-        entry="run_full",
+        entry="KERNEL_FULL",
         goal="visit",
         sensor="cross (probes mega-cells)",
     ),

@@ -8,31 +8,25 @@ reachable free cell. Each planner module picks its rule by number, and its *link
 the next open cell is chosen when the rule is stuck — by number too: the nearest open cell
 (:data:`LINK_NEAREST`), or the constrained inverse distance transform of LSP
 (:data:`LINK_CIDT`) or of LSSP, which also counts turns (:data:`LINK_CIDT_SMOOTH`); see
-:func:`gridcover.planners._search.cidt_path`.
+:func:`gridcover.planners._cidt.cidt_path`.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from gridcover import knowledge as K
-from gridcover._jit import jit
-from gridcover.planners._search import cidt_path, nearest_unvisited_path, new_scratch
-from gridcover.sensors import sense_cross
-from gridcover.sim import (
-    RUN_OK,
-    STEP_DETOUR,
-    STEP_FLOW,
-    STEP_START,
-    Progress,
-    RawTrace,
-    new_trace,
-    run_kernel,
-    walk,
-)
+from gridcover._jit import jit, jit_noalloc
+from gridcover.motion import EAST, NORTH, SOUTH, WEST, heading_of, neighbour
+from gridcover.planners._cidt import cidt_path
+from gridcover.planners._search.nearest import nearest_path
+from gridcover.planners._search.scratch import new_scratch
+from gridcover.sim import Agent, Kernel, grow, here, moves_done, plan_walk, step, walk, walking
+from gridcover.trace import RUN_FULL, RUN_OK, STEP_DETOUR, STEP_FLOW
 
 __all__ = [
     "LINK_CIDT",
@@ -40,8 +34,8 @@ __all__ = [
     "LINK_NEAREST",
     "RULE_BOUSTROPHEDON",
     "RULE_SPIRAL_LEFT",
+    "LocalState",
     "local_kernel",
-    "run_local",
 ]
 
 RULE_BOUSTROPHEDON = 0
@@ -52,29 +46,28 @@ LINK_CIDT = 1
 LINK_CIDT_SMOOTH = 2
 
 _FREE = K.FREE
-# headings: 0 east, 1 south, 2 west, 3 north (clockwise)
 
 
-@jit
-def _neighbour(h: int, w: int, cur: int, heading: int) -> int:
-    """The cell one step from ``cur`` along ``heading``, or -1 off the grid."""
-    r = cur // w
-    c = cur - r * w
-    if heading == 0:
-        return cur + 1 if c < w - 1 else -1
-    if heading == 1:
-        return cur + w if r < h - 1 else -1
-    if heading == 2:
-        return cur - 1 if c > 0 else -1
-    return cur - w if r > 0 else -1
+class LocalState(NamedTuple):
+    """The local kernel's state: the search scratch, LSSP's turn table, the heading."""
+
+    lab: NDArray[np.int32]
+    queue: NDArray[np.int32]
+    ctr: NDArray[np.int64]
+    tv: NDArray[np.int32]  #: LSSP: fewest turns per cell and arrival heading
+    ctl: NDArray[np.int64]  #: [heading]
+    rule: int
+    link: int
+    enclosure: int
+    turn_cost: int
 
 
-@jit
+@jit_noalloc
 def _open(know: NDArray[np.uint8], visited: NDArray[np.uint8], i: int) -> bool:
     return bool(i >= 0 and know[i] == _FREE and visited[i] == 0)
 
 
-@jit
+@jit_noalloc
 def _rule(
     rule: int,
     know: NDArray[np.uint8],
@@ -87,113 +80,98 @@ def _rule(
     """``(next cell or -1, new heading)`` by the local rule."""
     if rule == RULE_BOUSTROPHEDON:
         # along the row (heading east or west); else one row down, else up, and reverse
-        j = _neighbour(h, w, cur, heading)
+        j = neighbour(h, w, cur, heading)
         if _open(know, visited, j):
             return j, heading
-        back = 2 if heading == 0 else 0
-        for vert in (1, 3):
-            j = _neighbour(h, w, cur, vert)
+        back = WEST if heading == EAST else EAST
+        for vert in (SOUTH, NORTH):
+            j = neighbour(h, w, cur, vert)
             if _open(know, visited, j):
                 return j, back
         return -1, heading
     # spiral with the reference side on the left: left, else ahead, else right
     for turn in (3, 0, 1):
         hd = (heading + turn) % 4
-        j = _neighbour(h, w, cur, hd)
+        j = neighbour(h, w, cur, hd)
         if _open(know, visited, j):
             return j, hd
     return -1, heading
 
 
 @jit
-def local_kernel(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    budget: int,
-    rule: int,
-    link: int,
-    enclosure: int,
-    turn_cost: int,
-    st: NDArray[np.int64],
-) -> tuple[NDArray[np.int32], NDArray[np.uint8], int, int, NDArray[np.int64]]:
-    n_cells = h * w
-    know = np.zeros(n_cells, np.uint8)
-    visited = np.zeros(n_cells, np.uint8)
-    lab, queue, ctr = new_scratch(n_cells)
-    smooth = link == LINK_CIDT_SMOOTH
-    tv = np.empty(4 * n_cells if smooth else 4, np.int32)  # LSSP: turns per cell and heading
-    path, kinds = new_trace(n_cells + 16)
-    path[0] = start
-    kinds[0] = STEP_START
-    n = 1
-    cur = start
-    visited[cur] = 1
-    sense_cross(truth, know, h, w, cur)
-    heading = 0
+def _resume(truth: NDArray[np.uint8], ag: Agent, s: LocalState) -> tuple[int, Agent, LocalState]:
+    h = ag.h
+    w = ag.w
+    know = ag.know
+    visited = ag.visited
+    queue = s.queue
+    smooth = s.link == LINK_CIDT_SMOOTH
+    heading = s.ctl[0]
     status = RUN_OK
-    while status == RUN_OK:
-        st[0] = n
-        nxt, heading = _rule(rule, know, visited, h, w, cur, heading)
-        if nxt >= 0:
-            m = 1
-            queue[0] = nxt
-            kind = STEP_FLOW
-        else:  # stuck: travel to the nearest open cell
-            if link == LINK_NEAREST:
-                goal, m = nearest_unvisited_path(know, visited, h, w, cur, lab, queue, ctr)
-            else:
-                goal, m, _ = cidt_path(
-                    know, visited, h, w, cur, heading, enclosure, turn_cost, smooth,
-                    lab, queue, ctr, tv,
-                )  # fmt: skip
-            if goal < 0:
+    while True:
+        if walking(ag):  # a trip to an open cell
+            status = walk(ag, truth, queue, -1)
+            if status == RUN_FULL:
+                ag = grow(ag)
+                continue
+            if status != RUN_OK:
                 break
-            kind = STEP_DETOUR
-        n0 = n
-        path, kinds, n, status = walk(
-            truth, know, visited, h, w, path, kinds, n, queue, m, kind, budget
-        )
-        cur = path[n - 1]
-        prev = path[n - 2] if n - n0 > 0 else cur
-        if kind == STEP_DETOUR and rule == RULE_SPIRAL_LEFT and cur != prev:
-            # a new spiral starts heading along the trip's last move
-            d = cur - prev
-            if d == w:
-                heading = 1
-            elif d == -w:
-                heading = 3
-            else:
-                heading = 0 if d == 1 else 2
-    st[0] = n
-    return path, kinds, n, status, ctr
+            if s.rule == RULE_SPIRAL_LEFT:  # a new spiral starts along the trip's last move
+                cur = here(ag)
+                prev = ag.path[ag.ctl[0] - 2]
+                if cur != prev:
+                    heading = heading_of(w, prev, cur)
+            continue
+        cur = here(ag)
+        nxt, turned = _rule(s.rule, know, visited, h, w, cur, heading)
+        if nxt >= 0:
+            r = step(ag, truth, nxt, STEP_FLOW)
+            if r == -RUN_FULL:
+                ag = grow(ag)
+                continue
+            if r < 0:
+                status = -r
+                break
+            heading = turned  # only once the move is made: a resumed run decides again
+            continue
+        heading = turned
+        # stuck: travel to the nearest open cell
+        if s.link == LINK_NEAREST:
+            goal, m = nearest_path(know, visited, h, w, cur, s.lab, queue, s.ctr)
+        else:
+            goal, m, _ = cidt_path(
+                know, visited, h, w, cur, heading, s.enclosure, s.turn_cost, smooth,
+                s.lab, queue, s.ctr, s.tv,
+            )  # fmt: skip
+        if goal < 0:
+            break
+        plan_walk(ag, m, STEP_DETOUR, -1, False)
+    s.ctl[0] = heading
+    return status, ag, s
 
 
-def run_local(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    budget: int,
-    rule: int,
+def local_kernel(
     name: str,
-    progress: Progress | None,
+    rule: int,
     link: int = LINK_NEAREST,
-    enclosure: int = 0,
-    turn_cost: int = 0,
-) -> RawTrace:
-    """Run :func:`local_kernel` with ``rule`` and ``link``; report progress as ``name``."""
-    st = np.zeros(2, np.int64)
+    params: Callable[[dict[str, Any]], tuple[int, int]] = lambda p: (0, 0),
+) -> Kernel:
+    """The :class:`~gridcover.sim.Kernel` of a local-rule planner: ``rule`` and ``link``, and
+    ``params(values) -> (enclosure, turn_cost)`` for the CIDT links. Progress shows as
+    ``name``."""
 
-    def report() -> None:
-        if progress is not None:
-            progress(name, int(st[0]), None)
+    def init(h: int, w: int, start: int, values: dict[str, Any]) -> LocalState:
+        enclosure, turn_cost = params(values)
+        lab, queue, ctr = new_scratch(h * w)
+        tv = np.empty(4 * h * w if link == LINK_CIDT_SMOOTH else 4, np.int32)
+        return LocalState(
+            lab, queue, ctr, tv, np.zeros(1, np.int64), rule, link, int(enclosure), int(turn_cost)
+        )
 
-    out: Any = run_kernel(
-        local_kernel,
-        (truth, h, w, start, budget, rule, link, enclosure, turn_cost, st),
-        report if progress else None,
+    return Kernel(
+        init=init,
+        resume=_resume,
+        capacity=lambda h, w, s: h * w + 16,
+        progress=lambda ag, s: (name, moves_done(ag), None),
+        stats=lambda s: {"searches": int(s.ctr[1])},
     )
-    path, kinds, n, status, ctr = out
-    return RawTrace(path[:n], kinds[:n], status, {"searches": int(ctr[1])})

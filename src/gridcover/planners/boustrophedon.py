@@ -36,25 +36,9 @@ Deviations from the papers
 
 from __future__ import annotations
 
-from typing import Any
+from gridcover.planners._local import RULE_BOUSTROPHEDON, local_kernel
 
-import numpy as np
-from numpy.typing import NDArray
+__all__ = ["KERNEL"]
 
-from gridcover.planners._local import RULE_BOUSTROPHEDON, run_local
-from gridcover.sim import Progress, RawTrace
-
-__all__ = ["run"]
-
-
-def run(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    params: dict[str, Any],
-    budget: int,
-    progress: Progress | None = None,
-) -> RawTrace:
-    """Run the boustrophedon planner; ``truth`` is only handed to the simulator's sensor."""
-    return run_local(truth, h, w, start, budget, RULE_BOUSTROPHEDON, "boustrophedon", progress)
+#: Boustrophedon rows, linked to the nearest open cell at a critical point.
+KERNEL = local_kernel("boustrophedon", RULE_BOUSTROPHEDON)

@@ -30,25 +30,9 @@ Deviations from the papers
 
 from __future__ import annotations
 
-from typing import Any
+from gridcover.planners._local import RULE_SPIRAL_LEFT, local_kernel
 
-import numpy as np
-from numpy.typing import NDArray
+__all__ = ["KERNEL"]
 
-from gridcover.planners._local import RULE_SPIRAL_LEFT, run_local
-from gridcover.sim import Progress, RawTrace
-
-__all__ = ["run"]
-
-
-def run(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    params: dict[str, Any],
-    budget: int,
-    progress: Progress | None = None,
-) -> RawTrace:
-    """Run BSA; ``truth`` is only handed to the simulator's sensor."""
-    return run_local(truth, h, w, start, budget, RULE_SPIRAL_LEFT, "bsa", progress)
+#: BSA: the left-reference spiral, linked to the nearest open cell.
+KERNEL = local_kernel("bsa", RULE_SPIRAL_LEFT)

@@ -50,28 +50,20 @@ Deviations from the paper
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from gridcover import knowledge as K
-from gridcover._jit import jit
-from gridcover.planners._search import nearest_unvisited_path, neighbour4, new_scratch
-from gridcover.sensors import sense_cross
-from gridcover.sim import (
-    RUN_OK,
-    STEP_DETOUR,
-    STEP_FLOW,
-    STEP_START,
-    Progress,
-    RawTrace,
-    new_trace,
-    run_kernel,
-    walk,
-)
+from gridcover._jit import jit, jit_noalloc
+from gridcover.motion import neighbour4
+from gridcover.planners._search.nearest import nearest_path
+from gridcover.planners._search.scratch import new_scratch
+from gridcover.sim import Agent, Kernel, grow, here, moves_done, plan_walk, step, walk, walking
+from gridcover.trace import RUN_FULL, RUN_OK, STEP_DETOUR, STEP_FLOW
 
-__all__ = ["UNIT", "alpha_units", "run", "transform_after"]
+__all__ = ["KERNEL", "UNIT", "Transform", "alpha_units", "transform_after"]
 
 UNIT = 100  #: the cost of one step; discomfort weighs ``round(UNIT * alpha)`` per unit
 _INF = 1 << 60
@@ -85,12 +77,36 @@ def alpha_units(alpha: float) -> int:
     return round(float(alpha) * UNIT)
 
 
+class Transform(NamedTuple):
+    """The path transform and its repair queue: CCD*'s whole map state, in one structure.
+
+    ``g``/``rhs`` are LPA*'s two estimates of each cell's cost to the goal (``PT`` = ``g``
+    once consistent); ``od`` the capped distance to the nearest known obstacle or edge;
+    ``blk`` 1 for cells known unsafe; ``hk``/``hv``/``pos``/``hs`` the indexed binary heap of
+    inconsistent cells — keys ``hk[k]``, cells ``hv[k]`` for ``k < hs[0]``, ``pos[cell]`` a
+    cell's slot or -1, ordered by (key, cell id) so that the processing order is
+    deterministic too.
+    """
+
+    g: NDArray[np.int64]
+    rhs: NDArray[np.int64]
+    od: NDArray[np.int32]
+    blk: NDArray[np.uint8]
+    hk: NDArray[np.int64]
+    hv: NDArray[np.int32]
+    pos: NDArray[np.int32]
+    hs: NDArray[np.int64]
+    h: int
+    w: int
+    goal: int
+    a: int  #: the integer weight of one unit of discomfort (:func:`alpha_units`)
+    radius: int
+
+
 # ---------------------------------------------------------------- indexed binary heap
-# keys hk[k], cells hv[k] for k < hs[0]; pos[cell] = its index in the heap or -1.
-# Ordered by (key, cell id) so that the processing order is deterministic too.
 
 
-@jit
+@jit_noalloc
 def _sift(
     hk: NDArray[np.int64], hv: NDArray[np.int32], pos: NDArray[np.int32], n: int, k: int
 ) -> None:
@@ -127,7 +143,7 @@ def _sift(
     pos[v] = k
 
 
-@jit
+@jit_noalloc
 def _heap_set(
     hk: NDArray[np.int64],
     hv: NDArray[np.int32],
@@ -146,7 +162,7 @@ def _heap_set(
     _sift(hk, hv, pos, hs[0], k)
 
 
-@jit
+@jit_noalloc
 def _heap_drop(
     hk: NDArray[np.int64],
     hv: NDArray[np.int32],
@@ -170,28 +186,20 @@ def _heap_drop(
 # ---------------------------------------------------------------- the path transform
 
 
-@jit
-def _cost(od: NDArray[np.int32], i: int, a: int, radius: int) -> int:
-    d = radius + 1 - od[i]
-    return int(UNIT + a * d) if d > 0 else UNIT
+@jit_noalloc
+def _cost(t: Transform, i: int) -> int:
+    d = t.radius + 1 - t.od[i]
+    return int(UNIT + t.a * d) if d > 0 else UNIT
 
 
-@jit
-def _rhs(
-    g: NDArray[np.int64],
-    od: NDArray[np.int32],
-    blk: NDArray[np.uint8],
-    h: int,
-    w: int,
-    goal: int,
-    a: int,
-    radius: int,
-    u: int,
-) -> int:
-    if blk[u]:
+@jit_noalloc
+def _rhs(t: Transform, u: int) -> int:
+    if t.blk[u]:
         return _INF
-    if u == goal:
-        return _cost(od, u, a, radius)
+    if u == t.goal:
+        return _cost(t, u)
+    g = t.g
+    w = t.w
     r = u // w
     c = u - r * w
     m = _INF
@@ -201,55 +209,26 @@ def _rhs(
         m = g[u - 1]
     if c < w - 1 and g[u + 1] < m:
         m = g[u + 1]
-    if r < h - 1 and g[u + w] < m:
+    if r < t.h - 1 and g[u + w] < m:
         m = g[u + w]
     if m >= _INF:
         return _INF
-    return m + _cost(od, u, a, radius)
+    return m + _cost(t, u)
 
 
-@jit
-def _touch(
-    g: NDArray[np.int64],
-    rhs: NDArray[np.int64],
-    od: NDArray[np.int32],
-    blk: NDArray[np.uint8],
-    h: int,
-    w: int,
-    goal: int,
-    a: int,
-    radius: int,
-    hk: NDArray[np.int64],
-    hv: NDArray[np.int32],
-    pos: NDArray[np.int32],
-    hs: NDArray[np.int64],
-    u: int,
-) -> None:
+@jit_noalloc
+def _touch(t: Transform, u: int) -> None:
     """Recompute ``rhs[u]``; queue ``u`` if it is inconsistent, else take it off the queue."""
-    v = _rhs(g, od, blk, h, w, goal, a, radius, u)
-    rhs[u] = v
-    if g[u] != v:
-        _heap_set(hk, hv, pos, hs, u, min(g[u], v))
+    v = _rhs(t, u)
+    t.rhs[u] = v
+    if t.g[u] != v:
+        _heap_set(t.hk, t.hv, t.pos, t.hs, u, min(t.g[u], v))
     else:
-        _heap_drop(hk, hv, pos, hs, u)
+        _heap_drop(t.hk, t.hv, t.pos, t.hs, u)
 
 
-@jit
-def _process(
-    g: NDArray[np.int64],
-    rhs: NDArray[np.int64],
-    od: NDArray[np.int32],
-    blk: NDArray[np.uint8],
-    h: int,
-    w: int,
-    goal: int,
-    a: int,
-    radius: int,
-    hk: NDArray[np.int64],
-    hv: NDArray[np.int32],
-    pos: NDArray[np.int32],
-    hs: NDArray[np.int64],
-) -> None:
+@jit_noalloc
+def _process(t: Transform) -> None:
     """Take the queue's first cell and make it consistent: a LOWER settles it and offers its
     neighbours the new value; a RAISE invalidates it, and the neighbours whose ``rhs`` came
     through it look for another way.
@@ -257,6 +236,19 @@ def _process(
     The cost, ``rhs`` and queue updates are written out here rather than calling
     :func:`_cost`, :func:`_rhs` and :func:`_touch`: with the calls this loop ran 1.4× slower
     (random512-35-0: 3.0 s against 2.1 s, measured 2026-12-14; numba did not inline them)."""
+    g = t.g
+    rhs = t.rhs
+    od = t.od
+    blk = t.blk
+    hk = t.hk
+    hv = t.hv
+    pos = t.pos
+    hs = t.hs
+    h = t.h
+    w = t.w
+    goal = t.goal
+    a = t.a
+    radius = t.radius
     u = hv[0]
     _heap_drop(hk, hv, pos, hs, u)
     if g[u] > rhs[u]:
@@ -310,43 +302,17 @@ def _process(
             _heap_drop(hk, hv, pos, hs, n)
 
 
-@jit
-def _settle(
-    g: NDArray[np.int64],
-    rhs: NDArray[np.int64],
-    od: NDArray[np.int32],
-    blk: NDArray[np.uint8],
-    h: int,
-    w: int,
-    goal: int,
-    a: int,
-    radius: int,
-    hk: NDArray[np.int64],
-    hv: NDArray[np.int32],
-    pos: NDArray[np.int32],
-    hs: NDArray[np.int64],
-    ctr: NDArray[np.int64],
-) -> None:
+@jit_noalloc
+def _settle(t: Transform, ctr: NDArray[np.int64]) -> None:
     """Propagate until every cell is consistent (``g == rhs``): D*'s LOWER and RAISE waves."""
-    while hs[0] > 0:
+    while t.hs[0] > 0:
         ctr[0] += 1
-        _process(g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs)
+        _process(t)
 
 
 @jit
-def _new_transform(
-    h: int, w: int, goal: int, a: int, radius: int
-) -> tuple[
-    NDArray[np.int64],
-    NDArray[np.int64],
-    NDArray[np.int32],
-    NDArray[np.uint8],
-    NDArray[np.int64],
-    NDArray[np.int32],
-    NDArray[np.int32],
-    NDArray[np.int64],
-]:
-    """``(g, rhs, od, blk, hk, hv, pos, hs)`` for an all-free map, not yet propagated."""
+def _new_transform(h: int, w: int, goal: int, a: int, radius: int) -> Transform:
+    """The :class:`Transform` of an all-free map, not yet propagated."""
     n = h * w
     g = np.full(n, _INF, np.int64)
     rhs = np.full(n, _INF, np.int64)
@@ -357,37 +323,36 @@ def _new_transform(
         c = i - r * w
         d = min(r + 1, c + 1, h - r, w - c)
         od[i] = d if d < cap else cap
-    blk = np.zeros(n, np.uint8)
-    hk = np.empty(n, np.int64)
-    hv = np.empty(n, np.int32)
-    pos = np.full(n, -1, np.int32)
-    hs = np.zeros(1, np.int64)
-    rhs[goal] = _cost(od, goal, a, radius)
-    _heap_set(hk, hv, pos, hs, goal, rhs[goal])
-    return g, rhs, od, blk, hk, hv, pos, hs
+    t = Transform(
+        g,
+        rhs,
+        od,
+        np.zeros(n, np.uint8),
+        np.empty(n, np.int64),
+        np.empty(n, np.int32),
+        np.full(n, -1, np.int32),
+        np.zeros(1, np.int64),
+        h,
+        w,
+        goal,
+        a,
+        radius,
+    )
+    rhs[goal] = _cost(t, goal)
+    _heap_set(t.hk, t.hv, t.pos, t.hs, goal, rhs[goal])
+    return t
 
 
-@jit
-def _block(
-    g: NDArray[np.int64],
-    rhs: NDArray[np.int64],
-    od: NDArray[np.int32],
-    blk: NDArray[np.uint8],
-    h: int,
-    w: int,
-    goal: int,
-    a: int,
-    radius: int,
-    hk: NDArray[np.int64],
-    hv: NDArray[np.int32],
-    pos: NDArray[np.int32],
-    hs: NDArray[np.int64],
-    x: int,
-) -> None:
+@jit_noalloc
+def _block(t: Transform, x: int) -> None:
     """Cell ``x`` is now known unsafe: it leaves the transform, and the discomfort of the
     cells within ``radius`` of it may rise. Queues what changed (call :func:`_settle`)."""
-    blk[x] = 1
-    _touch(g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs, x)
+    t.blk[x] = 1
+    _touch(t, x)
+    h = t.h
+    w = t.w
+    radius = t.radius
+    od = t.od
     xr = x // w
     xc = x - xr * w
     for dr in range(-radius, radius + 1):
@@ -403,8 +368,8 @@ def _block(
             y = r * w + c
             if d < od[y]:
                 od[y] = d
-                if blk[y] == 0 and a > 0:
-                    _touch(g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs, y)
+                if t.blk[y] == 0 and t.a > 0:
+                    _touch(t, y)
 
 
 @jit
@@ -414,73 +379,44 @@ def transform_after(
     """The path transform after blocking ``cells`` in order, ``batch`` at a time with a
     repair after each batch (for tests and the docs). Returns ``(PT, cells processed)``,
     ``PT`` = ``2**60`` where no path to ``goal`` exists."""
-    g, rhs, od, blk, hk, hv, pos, hs = _new_transform(h, w, goal, a, radius)
+    t = _new_transform(h, w, goal, a, radius)
     ctr = np.zeros(1, np.int64)
-    _settle(g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs, ctr)
+    _settle(t, ctr)
     for k in range(cells.shape[0]):
         x = cells[k]
-        if blk[x] == 0:
-            _block(g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs, x)
+        if t.blk[x] == 0:
+            _block(t, x)
         if (k + 1) % batch == 0:
-            _settle(g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs, ctr)
-    _settle(g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs, ctr)
-    return g, int(ctr[0])
+            _settle(t, ctr)
+    _settle(t, ctr)
+    return t.g, int(ctr[0])
 
 
 # ---------------------------------------------------------------- the planner
 
 
-@jit
-def _absorb(
-    know: NDArray[np.uint8],
-    g: NDArray[np.int64],
-    rhs: NDArray[np.int64],
-    od: NDArray[np.int32],
-    blk: NDArray[np.uint8],
-    h: int,
-    w: int,
-    goal: int,
-    a: int,
-    radius: int,
-    hk: NDArray[np.int64],
-    hv: NDArray[np.int32],
-    pos: NDArray[np.int32],
-    hs: NDArray[np.int64],
-    ctr: NDArray[np.int64],
-    i: int,
-) -> None:
+@jit_noalloc
+def _absorb(know: NDArray[np.uint8], t: Transform, ctr: NDArray[np.int64], i: int) -> None:
     """After sensing from ``i``: queue the repair of the transform for the unsafe cells just
     sensed (propagated by :func:`_settle` or :func:`_settle_around`)."""
     changed = False
     for k in range(4):
-        j = neighbour4(h, w, i, k)
+        j = neighbour4(t.h, t.w, i, k)
         if j < 0:
             continue
         kj = know[j]
-        if (kj == _OBSTACLE or kj == _OUTSIDE) and blk[j] == 0:
-            _block(g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs, j)
+        if (kj == _OBSTACLE or kj == _OUTSIDE) and t.blk[j] == 0:
+            _block(t, j)
             changed = True
     if changed:
         ctr[1] += 1
 
 
-@jit
+@jit_noalloc
 def _settle_around(
     know: NDArray[np.uint8],
     visited: NDArray[np.uint8],
-    g: NDArray[np.int64],
-    rhs: NDArray[np.int64],
-    od: NDArray[np.int32],
-    blk: NDArray[np.uint8],
-    h: int,
-    w: int,
-    goal: int,
-    a: int,
-    radius: int,
-    hk: NDArray[np.int64],
-    hv: NDArray[np.int32],
-    pos: NDArray[np.int32],
-    hs: NDArray[np.int64],
+    t: Transform,
     ctr: NDArray[np.int64],
     i: int,
 ) -> None:
@@ -488,10 +424,12 @@ def _settle_around(
     every free, unvisited neighbour of ``i`` is consistent and the queue's smallest key is
     above theirs. LPA*'s invariant makes their ``PT`` exact then; the rest of the queue waits
     for a later choice that needs it."""
-    while hs[0] > 0:
+    g = t.g
+    rhs = t.rhs
+    while t.hs[0] > 0:
         need = -1
         for k in range(4):
-            j = neighbour4(h, w, i, k)
+            j = neighbour4(t.h, t.w, i, k)
             if j < 0:
                 continue
             if know[j] == _FREE and visited[j] == 0:
@@ -500,13 +438,13 @@ def _settle_around(
                     break
                 if g[j] > need:
                     need = int(g[j])
-        if need < 0 or hk[0] > need:
+        if need < 0 or t.hk[0] > need:
             return
         ctr[0] += 1
-        _process(g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs)
+        _process(t)
 
 
-@jit
+@jit_noalloc
 def _climb(
     know: NDArray[np.uint8],
     visited: NDArray[np.uint8],
@@ -529,91 +467,86 @@ def _climb(
     return best
 
 
+class CcdState(NamedTuple):
+    """CCD*'s state: the transform, the search scratch, the counters."""
+
+    t: Transform
+    lab: NDArray[np.int32]
+    queue: NDArray[np.int32]
+    ctr: NDArray[np.int64]  #: the searches' counters
+    dctr: NDArray[np.int64]  #: [cells processed by the repairs, repairs]
+    ctl: NDArray[np.int64]  #: [started, path length when the pending walk began]
+    lazy: bool
+
+
 @jit
-def _kernel(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    budget: int,
-    a: int,
-    radius: int,
-    lazy: bool,
-    st: NDArray[np.int64],
-) -> tuple[NDArray[np.int32], NDArray[np.uint8], int, int, NDArray[np.int64], NDArray[np.int64]]:
-    n_cells = h * w
-    know = np.zeros(n_cells, np.uint8)
-    visited = np.zeros(n_cells, np.uint8)
-    lab, queue, ctr = new_scratch(n_cells)
-    dctr = np.zeros(2, np.int64)  # cells processed by the repairs, repairs
-    goal = start
-    g, rhs, od, blk, hk, hv, pos, hs = _new_transform(h, w, goal, a, radius)
-    _settle(g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs, dctr)
-    path, kinds = new_trace(n_cells + 16)
-    path[0] = start
-    kinds[0] = STEP_START
-    n = 1
-    cur = start
-    visited[cur] = 1
-    sense_cross(truth, know, h, w, cur)
-    _absorb(know, g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs, dctr, cur)
+def _resume(truth: NDArray[np.uint8], ag: Agent, s: CcdState) -> tuple[int, Agent, CcdState]:
+    t = s.t
+    know = ag.know
+    visited = ag.visited
+    h = ag.h
+    w = ag.w
+    queue = s.queue
+    if s.ctl[0] == 0:  # the first call: what the start sensed goes into the transform
+        _absorb(know, t, s.dctr, here(ag))
+        s.ctl[0] = 1
     status = RUN_OK
-    while status == RUN_OK:
-        st[0] = n
-        if hs[0] > 0:
-            if lazy:
-                _settle_around(
-                    know, visited, g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs,
-                    dctr, cur,
-                )  # fmt: skip
-            else:
-                _settle(g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs, dctr)
-        nxt = _climb(know, visited, g, h, w, cur)
-        if nxt >= 0:
-            m = 1
-            queue[0] = nxt
-            kind = STEP_FLOW
-        else:  # a local maximum: travel to the nearest unvisited cell
-            tgt, m = nearest_unvisited_path(know, visited, h, w, cur, lab, queue, ctr)
-            if tgt < 0:
+    while True:
+        if walking(ag):  # a trip to the nearest unvisited cell
+            status = walk(ag, truth, queue, -1)
+            if status == RUN_FULL:
+                ag = grow(ag)
+                continue
+            for q in range(s.ctl[1], ag.ctl[0]):  # what the trip sensed goes into the transform
+                _absorb(know, t, s.dctr, ag.path[q])
+            if status != RUN_OK:
                 break
-            kind = STEP_DETOUR
-        n0 = n
-        path, kinds, n, status = walk(
-            truth, know, visited, h, w, path, kinds, n, queue, m, kind, budget
-        )
-        for q in range(n0, n):  # what the walk sensed goes into the transform
-            _absorb(know, g, rhs, od, blk, h, w, goal, a, radius, hk, hv, pos, hs, dctr, path[q])
-        cur = path[n - 1]
-    st[0] = n
-    return path, kinds, n, status, ctr, dctr
+            continue
+        cur = here(ag)
+        if t.hs[0] > 0:
+            if s.lazy:
+                _settle_around(know, visited, t, s.dctr, cur)
+            else:
+                _settle(t, s.dctr)
+        nxt = _climb(know, visited, t.g, h, w, cur)
+        if nxt >= 0:
+            r = step(ag, truth, nxt, STEP_FLOW)
+            if r == -RUN_FULL:
+                ag = grow(ag)
+                continue
+            if r < 0:
+                status = -r
+                break
+            _absorb(know, t, s.dctr, nxt)
+            continue
+        # a local maximum: travel to the nearest unvisited cell
+        tgt, m = nearest_path(know, visited, h, w, cur, s.lab, queue, s.ctr)
+        if tgt < 0:
+            break
+        s.ctl[1] = ag.ctl[0]
+        plan_walk(ag, m, STEP_DETOUR, -1, False)
+    return status, ag, s
 
 
-def run(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    params: dict[str, Any],
-    budget: int,
-    progress: Progress | None = None,
-) -> RawTrace:
-    """Run CCD*; ``truth`` is only handed to the simulator's sensor."""
-    st = np.zeros(2, np.int64)
+def _init(h: int, w: int, start: int, params: dict[str, Any]) -> CcdState:
     a = alpha_units(params.get("alpha", 0.2))
     radius = int(params.get("radius", 2))
+    t = _new_transform(h, w, start, a, radius)  # the goal: the start cell
+    dctr = np.zeros(2, np.int64)
+    _settle(t, dctr)
+    lab, queue, ctr = new_scratch(h * w)
+    return CcdState(t, lab, queue, ctr, dctr, np.zeros(2, np.int64), True)
 
-    def report() -> None:
-        if progress is not None:
-            progress("ccdstar", int(st[0]), None)
 
-    out: Any = run_kernel(
-        _kernel, (truth, h, w, start, budget, a, radius, True, st), report if progress else None
-    )
-    path, kinds, n, status, ctr, dctr = out
-    return RawTrace(
-        path[:n],
-        kinds[:n],
-        status,
-        {"searches": int(ctr[1]), "repairs": int(dctr[1]), "repaired_cells": int(dctr[0])},
-    )
+#: CCD*: climb the path transform, repaired lazily as obstacles are sensed.
+KERNEL = Kernel(
+    init=_init,
+    resume=_resume,
+    capacity=lambda h, w, s: h * w + 16,
+    progress=lambda ag, s: ("ccdstar", moves_done(ag), None),
+    stats=lambda s: {
+        "searches": int(s.ctr[1]),
+        "repairs": int(s.dctr[1]),
+        "repaired_cells": int(s.dctr[0]),
+    },
+)

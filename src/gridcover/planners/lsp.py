@@ -44,28 +44,9 @@ Deviations from the paper
 
 from __future__ import annotations
 
-from typing import Any
+from gridcover.planners._local import LINK_CIDT, RULE_SPIRAL_LEFT, local_kernel
 
-import numpy as np
-from numpy.typing import NDArray
+__all__ = ["KERNEL"]
 
-from gridcover.planners._local import LINK_CIDT, RULE_SPIRAL_LEFT, run_local
-from gridcover.sim import Progress, RawTrace
-
-__all__ = ["run"]
-
-
-def run(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    params: dict[str, Any],
-    budget: int,
-    progress: Progress | None = None,
-) -> RawTrace:
-    """Run LSP; ``truth`` is only handed to the simulator's sensor."""
-    enclosure = int(params.get("enclosure", 2))
-    return run_local(
-        truth, h, w, start, budget, RULE_SPIRAL_LEFT, "lsp", progress, LINK_CIDT, enclosure
-    )
+#: LSP: the left-reference spiral, linked by the constrained inverse distance transform.
+KERNEL = local_kernel("lsp", RULE_SPIRAL_LEFT, LINK_CIDT, lambda p: (int(p.get("enclosure", 2)), 0))

@@ -36,37 +36,14 @@ Deviations from the paper
 
 from __future__ import annotations
 
-from typing import Any
+from gridcover.planners._local import LINK_CIDT_SMOOTH, RULE_SPIRAL_LEFT, local_kernel
 
-import numpy as np
-from numpy.typing import NDArray
+__all__ = ["KERNEL"]
 
-from gridcover.planners._local import LINK_CIDT_SMOOTH, RULE_SPIRAL_LEFT, run_local
-from gridcover.sim import Progress, RawTrace
-
-__all__ = ["run"]
-
-
-def run(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    params: dict[str, Any],
-    budget: int,
-    progress: Progress | None = None,
-) -> RawTrace:
-    """Run LSSP; ``truth`` is only handed to the simulator's sensor."""
-    return run_local(
-        truth,
-        h,
-        w,
-        start,
-        budget,
-        RULE_SPIRAL_LEFT,
-        "lssp",
-        progress,
-        LINK_CIDT_SMOOTH,
-        int(params.get("enclosure", 2)),
-        int(params.get("turn_cost", 1)),
-    )
+#: LSSP: LSP whose link also counts turns.
+KERNEL = local_kernel(
+    "lssp",
+    RULE_SPIRAL_LEFT,
+    LINK_CIDT_SMOOTH,
+    lambda p: (int(p.get("enclosure", 2)), int(p.get("turn_cost", 1))),
+)

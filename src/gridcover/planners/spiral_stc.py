@@ -87,29 +87,20 @@ Deviations and choices
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from gridcover import knowledge as K
-from gridcover._jit import jit
-from gridcover.planners._search import nearest_unvisited_path, new_scratch
-from gridcover.sensors import sense_cross
-from gridcover.sim import (
-    RUN_OK,
-    STEP_DETOUR,
-    STEP_FLOW,
-    STEP_START,
-    STEP_SWEEP,
-    Progress,
-    RawTrace,
-    new_trace,
-    run_kernel,
-    walk,
-)
+from gridcover._jit import jit, jit_noalloc
+from gridcover.motion import DC, DR
+from gridcover.planners._search.nearest import nearest_path
+from gridcover.planners._search.scratch import new_scratch
+from gridcover.sim import Agent, Kernel, grow, here, moves_done, plan_walk, walk, walking
+from gridcover.trace import RUN_FULL, RUN_OK, STEP_DETOUR, STEP_FLOW, STEP_SWEEP
 
-__all__ = ["run", "run_full"]
+__all__ = ["KERNEL", "KERNEL_FULL", "StcState"]
 
 _FREE = K.FREE
 _UNKNOWN = K.UNKNOWN
@@ -117,9 +108,10 @@ _UNKNOWN = K.UNKNOWN
 # subcells of a mega-cell, counter-clockwise on the screen: TL, BL, BR, TR
 _DR = np.array([0, 1, 1, 0], np.int64)
 _DC = np.array([0, 0, 1, 1], np.int64)
-# directions: 0 east, 1 north, 2 west, 3 south (counter-clockwise)
-_MR = np.array([0, -1, 0, 1], np.int64)
-_MC = np.array([1, 0, -1, 0], np.int64)
+# directions between mega-cells, counter-clockwise: 0 east, 1 north, 2 west, 3 south — the
+# headings of gridcover.motion (clockwise from east) read the other way round: d -> (4 - d) % 4
+_MR = np.array([DR[(4 - d) % 4] for d in range(4)], np.int64)
+_MC = np.array([DC[(4 - d) % 4] for d in range(4)], np.int64)
 
 _NEW = 0
 _TREE = 1
@@ -137,7 +129,7 @@ _PHASE_SCAN = 0
 _PHASE_PROBE = 1
 
 
-@jit
+@jit_noalloc
 def _sub(mi: int, q: int, w2: int, w: int, r0: int, c0: int) -> int:
     """Flat index of subcell ``q`` of mega-cell ``mi`` (mega-cells start at ``r0, c0``)."""
     mr = mi // w2
@@ -145,7 +137,7 @@ def _sub(mi: int, q: int, w2: int, w: int, r0: int, c0: int) -> int:
     return int((r0 + 2 * mr + _DR[q]) * w + c0 + 2 * mc + _DC[q])
 
 
-@jit
+@jit_noalloc
 def _quad(i: int, w: int, r0: int, c0: int) -> int:
     """Which subcell (0..3, counter-clockwise from top-left) flat cell ``i`` is."""
     r = i // w - r0
@@ -155,7 +147,7 @@ def _quad(i: int, w: int, r0: int, c0: int) -> int:
     return 3 if c & 1 else 0
 
 
-@jit
+@jit_noalloc
 def _mega(i: int, w: int, h2: int, w2: int, r0: int, c0: int) -> int:
     """The mega-cell holding flat cell ``i``, or -1 if it lies in a cut-off row/column."""
     r = i // w - r0
@@ -165,7 +157,7 @@ def _mega(i: int, w: int, h2: int, w2: int, r0: int, c0: int) -> int:
     return (r // 2) * w2 + c // 2
 
 
-@jit
+@jit_noalloc
 def _neighbour(mi: int, d: int, h2: int, w2: int) -> int:
     mr = mi // w2 + _MR[d]
     mc = mi % w2 + _MC[d]
@@ -174,7 +166,7 @@ def _neighbour(mi: int, d: int, h2: int, w2: int) -> int:
     return int(mr * w2 + mc)
 
 
-@jit
+@jit_noalloc
 def _status(know: NDArray[np.uint8], mi: int, w2: int, w: int, r0: int, c0: int) -> int:
     """What the robot knows of mega-cell ``mi``: free, blocked, or still open."""
     unknown = False
@@ -187,12 +179,12 @@ def _status(know: NDArray[np.uint8], mi: int, w2: int, w: int, r0: int, c0: int)
     return _M_STATUS_OPEN if unknown else _M_STATUS_FREE
 
 
-@jit
+@jit_noalloc
 def _ccw_walk(
     cur: int, target_q: int, mi: int, w2: int, w: int, r0: int, c0: int, seg: NDArray[np.int32]
 ) -> int:
-    """Write into ``seg`` the counter-clockwise walk inside ``mi`` from ``cur`` to its
-    subcell ``target_q``; return its length."""
+    """Write into ``seg`` (the plan) the counter-clockwise walk inside ``mi`` from ``cur`` to
+    its subcell ``target_q``; return its length."""
     q = _quad(cur, w, r0, c0)
     m = 0
     while q != target_q:
@@ -202,53 +194,71 @@ def _ccw_walk(
     return m
 
 
+class StcState(NamedTuple):
+    """Spiral-STC's state: the mega-cells, the tree's stack, the search scratch, the mode."""
+
+    mstate: NDArray[np.uint8]  #: per mega-cell: new, in a tree, or blocked
+    stk_m: NDArray[np.int64]  #: the tree's stack: mega-cell,
+    stk_p: NDArray[np.int64]  #: the direction to its parent (-1 at the root),
+    stk_k: NDArray[np.int64]  #: how many of its neighbours it has scanned
+    lab: NDArray[np.int32]
+    queue: NDArray[np.int32]  #: the search queue; every plan is written to its front
+    ctr: NDArray[np.int64]
+    ctl: NDArray[np.int64]  #: [started, sp, mode, phase, py, pd, pe, root]
+    r0: int  #: mega-cells start at row r0, column c0
+    c0: int
+    h2: int  #: mega-cells down and across
+    w2: int
+    full: bool
+
+
 @jit
-def stc_kernel(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    budget: int,
-    full: bool,
-    st: NDArray[np.int64],
-) -> tuple[NDArray[np.int32], NDArray[np.uint8], int, int, NDArray[np.int64]]:
-    n_cells = h * w
-    r0 = (start // w) % 2  # mega-cells aligned so that the start is a top-left subcell
-    c0 = (start % w) % 2
-    h2 = (h - r0) // 2
-    w2 = (w - c0) // 2
-    know = np.zeros(n_cells, np.uint8)
-    visited = np.zeros(n_cells, np.uint8)
-    mstate = np.zeros(max(1, h2 * w2), np.uint8)
-    lab, queue, ctr = new_scratch(n_cells)
-    seg = np.empty(8, np.int32)
-    n_mega = max(1, h2 * w2)
-    stk_m = np.empty(n_mega, np.int64)
-    stk_p = np.empty(n_mega, np.int64)
-    stk_k = np.empty(n_mega, np.int64)
-    sp = 0
-    path, kinds = new_trace(n_cells + 16)
-    path[0] = start
-    kinds[0] = STEP_START
-    n = 1
-    cur = start
-    visited[cur] = 1
-    sense_cross(truth, know, h, w, cur)
+def _resume(truth: NDArray[np.uint8], ag: Agent, s: StcState) -> tuple[int, Agent, StcState]:
+    h = ag.h
+    w = ag.w
+    know = ag.know
+    visited = ag.visited
+    r0 = s.r0
+    c0 = s.c0
+    h2 = s.h2
+    w2 = s.w2
+    full = s.full
+    mstate = s.mstate
+    stk_m = s.stk_m
+    stk_p = s.stk_p
+    stk_k = s.stk_k
+    queue = s.queue
+    ctl = s.ctl
+    if ctl[0] == 0:  # the first call: the start's mega-cell is the first root
+        ctl[0] = 1
+        ctl[7] = _mega(here(ag), w, h2, w2, r0, c0)
+        ctl[2] = _MODE_ROOT if ctl[7] >= 0 else _MODE_TRAVEL
+        ctl[3] = _PHASE_SCAN
+        ctl[4] = -1
+        ctl[6] = -1
+    sp = ctl[1]
+    mode = ctl[2]
+    phase = ctl[3]
+    py = ctl[4]  # the probed mega-cell, its direction and the exit subcell it was probed from
+    pd = ctl[5]
+    pe = ctl[6]
+    root = ctl[7]
     status = RUN_OK
-    root = _mega(cur, w, h2, w2, r0, c0)
-    mode = _MODE_ROOT if root >= 0 else _MODE_TRAVEL
-    phase = _PHASE_SCAN
-    py = -1  # the probed mega-cell, its direction and the exit subcell it was probed from
-    pd = 0
-    pe = -1
-    while status == RUN_OK:
-        st[0] = n
+    while True:
+        if walking(ag):
+            status = walk(ag, truth, queue, -1)
+            if status == RUN_FULL:
+                ag = grow(ag)
+                continue
+            if status != RUN_OK:
+                break
+            continue
+        cur = here(ag)
         m = 0
         kind = STEP_FLOW
-        src = seg
         if mode == _MODE_ROOT:
-            s = _status(know, root, w2, w, r0, c0)
-            if s == _M_STATUS_FREE:
+            st = _status(know, root, w2, w, r0, c0)
+            if st == _M_STATUS_FREE:
                 mstate[root] = _TREE
                 stk_m[0] = root
                 stk_p[0] = -1
@@ -257,7 +267,7 @@ def stc_kernel(
                 mode = _MODE_TREE
                 phase = _PHASE_SCAN
                 continue
-            if s == _M_STATUS_BLOCKED:
+            if st == _M_STATUS_BLOCKED:
                 mstate[root] = _BLOCKED
                 if not full:
                     break
@@ -266,7 +276,7 @@ def stc_kernel(
             q = _quad(cur, w, r0, c0)
             a = _sub(root, (q + 1) % 4, w2, w, r0, c0)
             b = _sub(root, (q + 3) % 4, w2, w, r0, c0)
-            seg[0] = a if know[a] == _FREE else b
+            queue[0] = a if know[a] == _FREE else b
             m = 1
             kind = STEP_DETOUR
         elif mode == _MODE_TRAVEL:
@@ -277,14 +287,13 @@ def stc_kernel(
                 root = mi
                 mode = _MODE_ROOT
                 continue
-            goal, m = nearest_unvisited_path(know, visited, h, w, cur, lab, queue, ctr)
+            goal, m = nearest_path(know, visited, h, w, cur, s.lab, queue, s.ctr)
             if goal < 0:
                 break
-            src = queue
             kind = STEP_SWEEP
         elif phase == _PHASE_PROBE:
-            s = _status(know, py, w2, w, r0, c0)
-            if s == _M_STATUS_FREE:
+            st = _status(know, py, w2, w, r0, c0)
+            if st == _M_STATUS_FREE:
                 mstate[py] = _TREE
                 stk_k[sp - 1] += 1
                 stk_m[sp] = py
@@ -295,14 +304,14 @@ def stc_kernel(
                 continue
             kind = STEP_DETOUR
             entry = _sub(py, (pd + 1) % 4, w2, w, r0, c0)
-            if s == _M_STATUS_BLOCKED:  # retreat the way the probe came
+            if st == _M_STATUS_BLOCKED:  # retreat the way the probe came
                 mstate[py] = _BLOCKED
                 stk_k[sp - 1] += 1
                 phase = _PHASE_SCAN
                 if cur != entry:
-                    seg[m] = entry
+                    queue[m] = entry
                     m += 1
-                seg[m] = pe
+                queue[m] = pe
                 m += 1
             else:
                 # see the subcell diagonal to the entry from one of its neighbours in y: the
@@ -318,7 +327,7 @@ def stc_kernel(
                     else 1
                 )
                 a = _sub(py, (q + first) % 4, w2, w, r0, c0)
-                seg[0] = a if know[a] == _FREE else _sub(py, (q + 4 - first) % 4, w2, w, r0, c0)
+                queue[0] = a if know[a] == _FREE else _sub(py, (q + 4 - first) % 4, w2, w, r0, c0)
                 m = 1
         else:  # growing the tree at its top mega-cell
             x = stk_m[sp - 1]
@@ -330,19 +339,19 @@ def stc_kernel(
                 if y < 0 or mstate[y] != _NEW:
                     stk_k[sp - 1] += 1
                     continue
-                s = _status(know, y, w2, w, r0, c0)
-                if s == _M_STATUS_BLOCKED:
+                st = _status(know, y, w2, w, r0, c0)
+                if st == _M_STATUS_BLOCKED:
                     mstate[y] = _BLOCKED
                     stk_k[sp - 1] += 1
                     continue
                 eq = (d + 2) % 4
                 e = _sub(x, eq, w2, w, r0, c0)
                 if cur != e:
-                    m = _ccw_walk(cur, eq, x, w2, w, r0, c0, seg)
+                    m = _ccw_walk(cur, eq, x, w2, w, r0, c0, queue)
                 else:
-                    seg[0] = _sub(y, (d + 1) % 4, w2, w, r0, c0)  # sensed free from e
+                    queue[0] = _sub(y, (d + 1) % 4, w2, w, r0, c0)  # sensed free from e
                     m = 1
-                    if s == _M_STATUS_FREE:
+                    if st == _M_STATUS_FREE:
                         mstate[y] = _TREE
                         stk_k[sp - 1] += 1
                         stk_m[sp] = y
@@ -357,16 +366,16 @@ def stc_kernel(
             elif p >= 0:  # back to the parent
                 eq = (p + 2) % 4
                 if cur != _sub(x, eq, w2, w, r0, c0):
-                    m = _ccw_walk(cur, eq, x, w2, w, r0, c0, seg)
+                    m = _ccw_walk(cur, eq, x, w2, w, r0, c0, queue)
                 else:
-                    seg[0] = _sub(_neighbour(x, p, h2, w2), (p + 1) % 4, w2, w, r0, c0)
+                    queue[0] = _sub(_neighbour(x, p, h2, w2), (p + 1) % 4, w2, w, r0, c0)
                     m = 1
                     sp -= 1
             else:  # the root is done: finish its unvisited subcells
                 q = _quad(cur, w, r0, c0)
                 for t in range(1, 4):
                     if visited[_sub(x, (q + t) % 4, w2, w, r0, c0)] == 0:
-                        m = _ccw_walk(cur, (q + t) % 4, x, w2, w, r0, c0, seg)
+                        m = _ccw_walk(cur, (q + t) % 4, x, w2, w, r0, c0, queue)
                         break
                 if m == 0:
                     sp = 0
@@ -374,58 +383,57 @@ def stc_kernel(
                         break
                     mode = _MODE_TRAVEL
                     continue
-        path, kinds, n, status = walk(
-            truth, know, visited, h, w, path, kinds, n, src, m, kind, budget
+        if m > 0:
+            plan_walk(ag, m, kind, -1, False)
+    ctl[1] = sp
+    ctl[2] = mode
+    ctl[3] = phase
+    ctl[4] = py
+    ctl[5] = pd
+    ctl[6] = pe
+    ctl[7] = root
+    return status, ag, s
+
+
+def _init(full: bool) -> Any:
+    def init(h: int, w: int, start: int, params: dict[str, Any]) -> StcState:
+        r0 = (start // w) % 2  # mega-cells aligned so that the start is a top-left subcell
+        c0 = (start % w) % 2
+        h2 = (h - r0) // 2
+        w2 = (w - c0) // 2
+        n_mega = max(1, h2 * w2)
+        lab, queue, ctr = new_scratch(max(8, h * w))
+        return StcState(
+            np.zeros(n_mega, np.uint8),
+            np.empty(n_mega, np.int64),
+            np.empty(n_mega, np.int64),
+            np.empty(n_mega, np.int64),
+            lab,
+            queue,
+            ctr,
+            np.zeros(8, np.int64),
+            r0,
+            c0,
+            h2,
+            w2,
+            full,
         )
-        cur = path[n - 1]
-    st[0] = n
-    return path, kinds, n, status, ctr
+
+    return init
 
 
-def _run(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    budget: int,
-    full: bool,
-    progress: Progress | None,
-) -> RawTrace:
-    st = np.zeros(2, np.int64)
+def _kernel(full: bool) -> Kernel:
     name = "spiral-stc-full" if full else "spiral-stc"
-
-    def report() -> None:
-        if progress is not None:
-            progress(name, int(st[0]), None)
-
-    out: Any = run_kernel(
-        stc_kernel, (truth, h, w, start, budget, full, st), report if progress else None
+    return Kernel(
+        init=_init(full),
+        resume=_resume,
+        capacity=lambda h, w, s: h * w + 16,
+        progress=lambda ag, s: (name, moves_done(ag), None),
+        stats=lambda s: {"searches": int(s.ctr[1])},
     )
-    path, kinds, n, status, ctr = out
-    return RawTrace(path[:n], kinds[:n], status, {"searches": int(ctr[1])})
 
 
-def run(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    params: dict[str, Any],
-    budget: int,
-    progress: Progress | None = None,
-) -> RawTrace:
-    """Basic Spiral-STC (free mega-cells only); ``truth`` only goes to the sensor."""
-    return _run(truth, h, w, start, budget, False, progress)
-
-
-def run_full(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    params: dict[str, Any],
-    budget: int,
-    progress: Progress | None = None,
-) -> RawTrace:
-    """Full Spiral-STC: the trees, then every free cell they leave."""
-    return _run(truth, h, w, start, budget, True, progress)
+#: Basic Spiral-STC (free mega-cells only).
+KERNEL = _kernel(False)
+#: Full Spiral-STC: the trees, then every free cell they leave.
+KERNEL_FULL = _kernel(True)

@@ -61,41 +61,37 @@ import os
 import subprocess
 import sys
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from gridcover import knowledge as K
-from gridcover._jit import jit
-from gridcover.planners._search import (
+from gridcover._jit import jit, jit_noalloc
+from gridcover.planners._search.frontier import (
     frontier_add,
     frontier_new,
     frontier_reserve,
-    mark_unreachable,
     nearest_frontier_path,
-    new_scratch,
-    shortest_path,
 )
-from gridcover.sensors import sense_cross
+from gridcover.planners._search.point import shortest_path
+from gridcover.planners._search.scratch import mark_unreachable, new_scratch
 from gridcover.sim import (
-    RUN_BUDGET,
-    RUN_FULL,
-    RUN_ILLEGAL,
-    RUN_OK,
-    STEP_DETOUR,
-    STEP_FLOW,
-    STEP_START,
-    STEP_SWEEP,
-    Progress,
-    RawTrace,
-    enter,
-    grow_trace,
-    new_trace,
-    run_kernel,
+    Agent,
+    Kernel,
+    grow,
+    here,
+    moves_done,
+    new_agent,
+    plan_walk,
+    step,
+    upcoming,
+    walk,
+    walking,
 )
+from gridcover.trace import RUN_FULL, RUN_OK, STEP_DETOUR, STEP_FLOW, STEP_SWEEP
 
-__all__ = ["flow_layout", "flow_path", "precompile", "run", "warm"]
+__all__ = ["KERNEL", "TraccState", "flow_layout", "flow_path", "precompile", "warm"]
 
 _FREE = K.FREE
 _UNKNOWN = K.UNKNOWN
@@ -116,7 +112,7 @@ def flow_layout(h: int, w: int, start: tuple[int, int]) -> tuple[int, int, bool,
     return r0, nlanes, flipv, fliph, nlanes * (w + 1) - 1
 
 
-@jit
+@jit_noalloc
 def _flow_cell(k: int, h: int, w: int, r0: int, flipv: bool, fliph: bool) -> int:
     lane = k // (w + 1)
     pos = k - lane * (w + 1)
@@ -145,60 +141,32 @@ def flow_path(h: int, w: int, start: tuple[int, int] = (0, 0)) -> NDArray[np.int
     return np.stack([flat // w, flat % w], axis=1)
 
 
-@jit
-def _plan_blocked(know: NDArray[np.uint8], plan: NDArray[np.int32], frm: int, to: int) -> bool:
-    for q in range(frm, to):
-        k = know[plan[q]]
-        if k != _FREE and k != _UNKNOWN:
-            return True
-    return False
+class TraccState(NamedTuple):
+    """TRACC's state between calls: where it is on the flow path, the search scratch, and
+    the frontier index of the final sweep."""
+
+    lab: NDArray[np.int32]
+    queue: NDArray[np.int32]  #: the search queue; every plan is written to its front
+    ctr: NDArray[np.int64]  #: the searches' counters
+    st: NDArray[np.int64]  #: [flow index k, flow index stood on or -1, phase, list cursor, indexed]
+    fr_head: NDArray[np.int32]  #: the frontier index (built when the final sweep begins)
+    fr_nxt: NDArray[np.int32]
+    fr_cell: NDArray[np.int32]
+    fr_meta: NDArray[np.int64]
+    goals: NDArray[np.int32]  #: the frontier cells a nearest-frontier search aims at
+    r0: int  #: the first lane's row (of the mirrored field)
+    flipv: bool
+    fliph: bool
+    nflow: int  #: flow cells
+    sweep_list: bool  #: the final sweep in the paper's list order (else nearest first)
+    skip_sensed: bool
 
 
-# the resumable state of a run, kept in one small int64 array between calls of _phases
-_N, _CUR, _K, _PREV, _PHASE, _U, _NEED = range(7)
+# the slots of TraccState.st
+_K, _PREV, _PHASE, _U, _INDEXED = range(5)
 
 
-@jit
-def _walk(
-    truth: NDArray[np.uint8],
-    know: NDArray[np.uint8],
-    h: int,
-    w: int,
-    path: NDArray[np.int32],
-    kinds: NDArray[np.uint8],
-    st: NDArray[np.int64],
-    plan: NDArray[np.int32],
-    m: int,
-    kind: int,
-    goal: int,
-    budget: int,
-) -> int:
-    """Walk ``plan[:m]`` until its end, a newly sensed obstacle on the rest of it, or (with
-    ``goal >= 0``) until ``goal`` is sensed. Returns a RUN_* status."""
-    n = st[_N]
-    cur = st[_CUR]
-    status = RUN_OK
-    for q in range(m):
-        if budget >= 0 and n - 1 >= budget:
-            status = RUN_BUDGET
-            break
-        n2 = enter(know, w, path, kinds, n, plan[q], kind)
-        if n2 < 0:
-            status = RUN_ILLEGAL
-            break
-        n = n2
-        cur = plan[q]
-        new_unsafe = sense_cross(truth, know, h, w, cur)
-        if goal >= 0 and know[goal] != _UNKNOWN:
-            break
-        if new_unsafe > 0 and _plan_blocked(know, plan, q + 1, m):
-            break  # replan (or skip the target, if it turned out unsafe)
-    st[_N] = n
-    st[_CUR] = cur
-    return status
-
-
-@jit
+@jit_noalloc
 def _footprint_known(know: NDArray[np.uint8], h: int, w: int, t: int) -> bool:
     """Whether ``t`` and its in-grid neighbours are all sensed already."""
     if know[t] == _UNKNOWN or know[t] == _UNREACHABLE:
@@ -211,41 +179,36 @@ def _footprint_known(know: NDArray[np.uint8], h: int, w: int, t: int) -> bool:
     return True
 
 
-@jit
-def _phases(
-    truth: NDArray[np.uint8],
-    know: NDArray[np.uint8],
-    h: int,
-    w: int,
-    path: NDArray[np.int32],
-    kinds: NDArray[np.uint8],
-    st: NDArray[np.int64],
-    lab: NDArray[np.int32],
-    queue: NDArray[np.int32],
-    ctr: NDArray[np.int64],
-    r0: int,
-    flipv: bool,
-    fliph: bool,
-    nflow: int,
-    sweep_list: bool,
-    budget: int,
-    skip_sensed: bool,
-) -> int:
-    """Run from state ``st`` until the end (RUN_OK), a stop, or RUN_FULL (``st[_NEED]``)."""
-    cap = path.shape[0]
-    n_cells = h * w
-    # ---- phase 0: the flow path, with detours (hot: state in locals, saved on leaving)
-    n = st[_N]
-    cur = st[_CUR]
+@jit_noalloc
+def _flow(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> int:
+    """Phase 0: the flow path, with detours; returns a run code (RUN_OK once it is done)."""
+    know = ag.know
+    h = ag.h
+    w = ag.w
+    st = s.st
+    queue = s.queue
+    r0 = s.r0
+    flipv = s.flipv
+    fliph = s.fliph
+    nflow = s.nflow
     k = st[_K]
     prev = st[_PREV]
     status = RUN_OK
-    while st[_PHASE] == 0:
+    while True:
+        if walking(ag):  # a detour to flow cell k
+            status = walk(ag, truth, queue, -1)
+            if status != RUN_OK:
+                break
+            if here(ag) == _flow_cell(k, h, w, r0, flipv, fliph):
+                prev = k
+                k += 1
+            continue
         if k >= nflow:
             st[_PHASE] = 1
             break
         t = _flow_cell(k, h, w, r0, flipv, fliph)
         kt = know[t]
+        cur = here(ag)
         if t == cur:
             prev = k
             k += 1
@@ -253,130 +216,106 @@ def _phases(
         if kt != _FREE and kt != _UNKNOWN:  # unsafe, outside or proved unreachable
             k += 1
             continue
-        if skip_sensed and _footprint_known(know, h, w, t):  # the lean variant
+        if s.skip_sensed and _footprint_known(know, h, w, t):  # the lean variant
             k += 1
             continue
         if prev == k - 1 and kt == _FREE:  # the next flow cell, next to the agent
-            if budget >= 0 and n - 1 >= budget:
-                status = RUN_BUDGET
+            r = step(ag, truth, t, STEP_FLOW)
+            if r < 0:
+                status = -r
                 break
-            if n + 1 > cap:
-                st[_NEED] = n + 1
-                status = RUN_FULL
-                break
-            n2 = enter(know, w, path, kinds, n, t, STEP_FLOW)
-            if n2 < 0:
-                status = RUN_ILLEGAL
-                break
-            n = n2
-            cur = t
-            sense_cross(truth, know, h, w, t)
             prev = k
             k += 1
             if k & 4095 == 0:  # for a progress report from another thread
                 st[_K] = k
             continue
-        m = shortest_path(know, h, w, cur, t, lab, queue, ctr)
+        m = shortest_path(know, h, w, cur, t, s.lab, queue, s.ctr)
         if m < 0:
             mark_unreachable(know, queue, -m)
             k += 1
             continue
-        if n + m > cap:
-            st[_NEED] = n + m
-            status = RUN_FULL
-            break
         prev = -1
-        st[_N] = n
-        st[_CUR] = cur
-        st[_K] = k
-        status = _walk(truth, know, h, w, path, kinds, st, queue, m, STEP_DETOUR, -1, budget)
-        n = st[_N]
-        cur = st[_CUR]
-        if status != RUN_OK:
-            break
-        if cur == t:
-            prev = k
-            k += 1
-    st[_N] = n
-    st[_CUR] = cur
+        plan_walk(ag, m, STEP_DETOUR, -1, True)
     st[_K] = k
     st[_PREV] = prev
-    if status != RUN_OK:
-        return status
-    # ---- phase 1 (list order; the nearest-first order is _sweep_nearest)
-    while st[_PHASE] == 1 and sweep_list:
-        cur = st[_CUR]
+    return status
+
+
+@jit_noalloc
+def _sweep_list(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> int:
+    """Phase 1 in the paper's list (id) order: trips to each unchecked cell in turn."""
+    know = ag.know
+    h = ag.h
+    w = ag.w
+    st = s.st
+    n_cells = h * w
+    while True:
+        if walking(ag):
+            status = walk(ag, truth, s.queue, -1)
+            if status != RUN_OK:
+                return status
+            continue
         u = st[_U]
         while u < n_cells and know[u] != _UNKNOWN:
             u += 1
         st[_U] = u
         if u == n_cells:
             st[_PHASE] = 2
-            break
-        goal = u
-        m = shortest_path(know, h, w, cur, goal, lab, queue, ctr)
+            return RUN_OK
+        m = shortest_path(know, h, w, here(ag), u, s.lab, s.queue, s.ctr)
         if m < 0:
-            mark_unreachable(know, queue, -m)
+            mark_unreachable(know, s.queue, -m)
             continue
-        if st[_N] + m > cap:
-            st[_NEED] = st[_N] + m
-            return RUN_FULL
-        status = _walk(truth, know, h, w, path, kinds, st, queue, m, STEP_SWEEP, goal, budget)
-        if status != RUN_OK:
-            return status
-    return RUN_OK
+        plan_walk(ag, m, STEP_SWEEP, u, True)
 
 
 @jit
-def _sweep_nearest(
-    truth: NDArray[np.uint8],
-    know: NDArray[np.uint8],
-    h: int,
-    w: int,
-    path: NDArray[np.int32],
-    kinds: NDArray[np.uint8],
-    st: NDArray[np.int64],
-    lab: NDArray[np.int32],
-    queue: NDArray[np.int32],
-    ctr: NDArray[np.int64],
-    budget: int,
-) -> tuple[NDArray[np.int32], NDArray[np.uint8], int]:
+def _sweep_nearest(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[int, TraccState]:
     """Phase 1, nearest first: trips to the nearest unchecked cell until none is reachable.
 
     The nearest unchecked cell is found among the *frontier* (unknown cells next to a
     known-free cell — all reachable, and the only candidates) kept in a bucket index: the
     Manhattan-nearest frontier cells bound the search, and an A* towards them gives the same
-    goal and path as a breadth-first search from the agent would, far more cheaply.
+    goal and path as a breadth-first search from the agent would, far more cheaply. Returns
+    the state with the index (which grows).
     """
-    n_cells = h * w
-    count = 0
-    for i in range(n_cells):
-        if know[i] == _UNKNOWN and _next_to_free(know, h, w, i):
-            count += 1
-    head, nxt, cell, meta = frontier_new(h, w, count + 1024)
-    _index_frontier(know, h, w, head, nxt, cell, meta)
-    goals = np.empty(64, np.int32)
+    know = ag.know
+    h = ag.h
+    w = ag.w
+    st = s.st
+    if st[_INDEXED] == 0:  # the sweep begins: index the frontier
+        count = 0
+        for i in range(h * w):
+            if know[i] == _UNKNOWN and _next_to_free(know, h, w, i):
+                count += 1
+        head, nxt, cell, meta = frontier_new(h, w, count + 1024)
+        _index_frontier(know, h, w, head, nxt, cell, meta)
+        st[_INDEXED] = 1
+    else:
+        head, nxt, cell, meta = s.fr_head, s.fr_nxt, s.fr_cell, s.fr_meta
+    status = RUN_OK
     while True:
-        cur = st[_CUR]
+        if walking(ag):
+            status = _trip(truth, ag, s.queue, head, nxt, cell, meta)
+            if status != RUN_OK:
+                break
+            continue
         goal, m = nearest_frontier_path(
-            know, h, w, cur, head, nxt, cell, meta, goals, lab, queue, ctr
+            know, h, w, here(ag), head, nxt, cell, meta, s.goals, s.lab, s.queue, s.ctr
         )
         if goal < 0:
-            break  # nothing unchecked is reachable any more
-        n = st[_N]
-        if n + m > path.shape[0]:
-            path, kinds = grow_trace(path, kinds, n, n + m)
+            st[_PHASE] = 2  # nothing unchecked is reachable any more
+            break
         nxt, cell = frontier_reserve(nxt, cell, meta, 12 * m)  # <= 12 new entries a step
-        status = _sweep_trip(
-            truth, know, h, w, path, kinds, st, queue, m, goal, budget, head, nxt, cell, meta
-        )
-        if status != RUN_OK:
-            return path, kinds, status
-    st[_PHASE] = 2
-    return path, kinds, RUN_OK
+        plan_walk(ag, m, STEP_SWEEP, goal, False)
+    out = TraccState(
+        s.lab, s.queue, s.ctr, st, head, nxt, cell, meta, s.goals,
+        s.r0, s.flipv, s.fliph, s.nflow, s.sweep_list, s.skip_sensed,
+    )  # fmt: skip
+    return status, out
 
 
-@jit
+@jit_noalloc
 def _index_frontier(
     know: NDArray[np.uint8],
     h: int,
@@ -391,38 +330,22 @@ def _index_frontier(
             frontier_add(head, nxt, cell, meta, w, i)
 
 
-@jit
-def _sweep_trip(
+@jit_noalloc
+def _trip(
     truth: NDArray[np.uint8],
-    know: NDArray[np.uint8],
-    h: int,
-    w: int,
-    path: NDArray[np.int32],
-    kinds: NDArray[np.uint8],
-    st: NDArray[np.int64],
+    ag: Agent,
     plan: NDArray[np.int32],
-    m: int,
-    goal: int,
-    budget: int,
     head: NDArray[np.int32],
     nxt: NDArray[np.int32],
     cell: NDArray[np.int32],
     meta: NDArray[np.int64],
 ) -> int:
-    """Walk one sweep trip until ``goal`` is sensed, indexing the new frontier on the way."""
-    n = st[_N]
-    status = RUN_OK
-    for q in range(m):
-        if budget >= 0 and n - 1 >= budget:
-            status = RUN_BUDGET
-            break
-        nx = plan[q]
-        n2 = enter(know, w, path, kinds, n, nx, STEP_SWEEP)
-        if n2 < 0:
-            status = RUN_ILLEGAL
-            break
-        n = n2
-        st[_CUR] = nx
+    """Walk the pending sweep trip a step at a time, indexing the new frontier on the way."""
+    know = ag.know
+    h = ag.h
+    w = ag.w
+    while walking(ag):
+        nx = upcoming(ag, plan)
         # which neighbours are unknown now: those sensed free next join the frontier's edge
         r = nx // w
         c = nx - r * w
@@ -430,7 +353,9 @@ def _sweep_trip(
         lf = c > 0 and know[nx - 1] == _UNKNOWN
         rt = c < w - 1 and know[nx + 1] == _UNKNOWN
         dn = r < h - 1 and know[nx + w] == _UNKNOWN
-        sense_cross(truth, know, h, w, nx)
+        status = walk(ag, truth, plan, 1)
+        if status != RUN_OK:
+            return status
         if up and know[nx - w] == _FREE:
             _index_unknown_around(know, h, w, nx - w, head, nxt, cell, meta)
         if lf and know[nx - 1] == _FREE:
@@ -439,13 +364,10 @@ def _sweep_trip(
             _index_unknown_around(know, h, w, nx + 1, head, nxt, cell, meta)
         if dn and know[nx + w] == _FREE:
             _index_unknown_around(know, h, w, nx + w, head, nxt, cell, meta)
-        if know[goal] != _UNKNOWN:
-            break
-    st[_N] = n
-    return status
+    return RUN_OK
 
 
-@jit
+@jit_noalloc
 def _next_to_free(know: NDArray[np.uint8], h: int, w: int, i: int) -> bool:
     r = i // w
     c = i - r * w
@@ -457,7 +379,7 @@ def _next_to_free(know: NDArray[np.uint8], h: int, w: int, i: int) -> bool:
     )
 
 
-@jit
+@jit_noalloc
 def _index_unknown_around(
     know: NDArray[np.uint8],
     h: int,
@@ -482,127 +404,54 @@ def _index_unknown_around(
 
 
 @jit
-def _tracc_kernel(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    r0: int,
-    flipv: bool,
-    fliph: bool,
-    nflow: int,
-    sweep_list: bool,
-    budget: int,
-    capacity: int,
-    st: NDArray[np.int64],
-    skip_sensed: bool,
-) -> tuple[NDArray[np.int32], NDArray[np.uint8], int, int, NDArray[np.int64]]:
-    n_cells = h * w
-    know = np.zeros(n_cells, np.uint8)
-    lab, queue, ctr = new_scratch(n_cells)
-    path, kinds = new_trace(capacity)
-    path[0] = start
-    kinds[0] = STEP_START
-    sense_cross(truth, know, h, w, start)
-    st[_N] = 1
-    st[_CUR] = start
-    st[_PREV] = -1  # index of the flow cell the agent stands on, or -1
+def _resume(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[int, Agent, TraccState]:
     while True:
-        status = _phases(
-            truth,
-            know,
-            h,
-            w,
-            path,
-            kinds,
-            st,
-            lab,
-            queue,
-            ctr,
-            r0,
-            flipv,
-            fliph,
-            nflow,
-            sweep_list,
-            budget,
-            skip_sensed,
-        )
-        if status != RUN_FULL:
-            break
-        path, kinds = grow_trace(path, kinds, st[_N], st[_NEED])
-    if status == RUN_OK and st[_PHASE] == 1:
-        path, kinds, status = _sweep_nearest(
-            truth, know, h, w, path, kinds, st, lab, queue, ctr, budget
-        )
-    return path, kinds, int(st[_N]), status, ctr
+        phase = s.st[_PHASE]
+        if phase == 0:
+            status = _flow(truth, ag, s)
+        elif phase == 1 and s.sweep_list:
+            status = _sweep_list(truth, ag, s)
+        elif phase == 1:
+            status, s = _sweep_nearest(truth, ag, s)
+        else:
+            return RUN_OK, ag, s
+        if status == RUN_FULL:
+            ag = grow(ag)
+        elif status != RUN_OK:
+            return status, ag, s
 
 
-def run(
-    truth: NDArray[np.uint8],
-    h: int,
-    w: int,
-    start: int,
-    params: dict[str, Any],
-    budget: int,
-    progress: Progress | None = None,
-) -> RawTrace:
-    """Run TRACC; ``truth`` is only handed to the simulator's sensor.
-
-    With ``progress``, the compiled kernel runs in a worker thread (it releases the GIL)
-    and ``progress(phase, done, total)`` is called about ten times a second.
-    """
+def _init(h: int, w: int, start: int, params: dict[str, Any]) -> TraccState:
     r0, _, flipv, fliph, nflow = flow_layout(h, w, divmod(start, w))
+    lab, queue, ctr = new_scratch(h * w)
     st = np.zeros(8, np.int64)
-    args = (
-        truth,
-        h,
-        w,
-        start,
-        r0,
-        flipv,
-        fliph,
-        nflow,
-        params["sweep"] == "list",
-        budget,
-        nflow + nflow // 4 + 16,
-        st,
-        bool(params["skip_sensed"]),
-    )
-
-    def report() -> None:
-        if progress is not None:
-            if st[_PHASE] == 0:
-                progress("flow path", int(st[_K]), nflow)
-            else:
-                progress("unchecked cells", int(st[_N]) - 1, None)
-
-    path, kinds, n, status, ctr = run_kernel(_tracc_kernel, args, report if progress else None)
-    stats = {"searches": int(ctr[1]), "labelled": int(ctr[2])}
-    return RawTrace(path[:n], kinds[:n], status, stats)
+    st[_PREV] = -1  # the flow cell the agent stands on: none yet
+    head, nxt, cell, meta = frontier_new(1, 1, 16)  # a placeholder until the sweep
+    return TraccState(
+        lab, queue, ctr, st, head, nxt, cell, meta, np.empty(64, np.int32),
+        r0, flipv, fliph, nflow, params["sweep"] == "list", bool(params["skip_sensed"]),
+    )  # fmt: skip
 
 
-def _dummy_state() -> tuple[Any, ...]:
-    """Arguments of the kernel's parts for a 1x1 field, typed exactly as a real run's."""
-    dummy = np.zeros(1, np.uint8)
-    dummy.setflags(write=False)  # a Grid's cells are read-only, and numba types them apart
-    lab, queue, ctr = new_scratch(1)
-    path, kinds = new_trace(16)
-    path[0] = 0
-    st = np.zeros(8, np.int64)
-    st[_N] = 1
-    st[_PHASE] = 1
-    return dummy, np.ones(1, np.uint8), lab, queue, ctr, path, kinds, st
+def _progress(ag: Agent, s: TraccState) -> tuple[str, int, int | None]:
+    if s.st[_PHASE] == 0:
+        return "flow path", int(s.st[_K]), s.nflow
+    return "unchecked cells", moves_done(ag), None
 
 
 def precompile(part: str) -> None:
-    """Compile (and cache on disk) one part of the kernel: ``"sweep"`` or ``"phases"``."""
-    truth, know, lab, queue, ctr, path, kinds, st = _dummy_state()
+    """Compile (and cache on disk) one part of the kernel: ``"sweep"`` or ``"flow"``, with
+    exactly the types of a real run."""
+    field = np.zeros(1, np.uint8)
+    field.setflags(write=False)  # a Grid's cells are read-only, and numba types them apart
+    ag = new_agent(1, 1, -1, 16)
+    ag.path[0] = 0
+    ag.ctl[0] = 1
+    s = _init(1, 1, 0, {"sweep": "nearest", "skip_sensed": False})
     if part == "sweep":
-        _sweep_nearest(truth, know, 1, 1, path, kinds, st, lab, queue, ctr, -1)
+        _sweep_nearest(field, ag, s)
     else:
-        _phases(
-            truth, know, 1, 1, path, kinds, st, lab, queue, ctr, 0, False, False, 1, True, -1, False
-        )
+        _flow(field, ag, s)
 
 
 def warm(also: Callable[[], None] | None = None) -> None:
@@ -611,7 +460,7 @@ def warm(also: Callable[[], None] | None = None) -> None:
     sweep while this one compiles the flow phase, then ``also()`` (the simulator's own
     kernels). Safe if the helper fails: whatever is not cached is compiled here."""
     try:
-        cold = not os.path.exists(_tracc_kernel._cache._cache_file._index_path)  # type: ignore[attr-defined]
+        cold = not os.path.exists(_resume._cache._cache_file._index_path)  # type: ignore[attr-defined]
     except AttributeError:  # numba internals moved: just compile here
         cold = False
     if not cold:
@@ -622,10 +471,21 @@ def warm(also: Callable[[], None] | None = None) -> None:
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
-    precompile("phases")
+    precompile("flow")
     if also is not None:
         also()
     try:
         helper.wait(timeout=300)
     except subprocess.TimeoutExpired:  # pragma: no cover - a stuck helper: compile here
         helper.kill()
+
+
+#: TRACC as the paper gives it (with its open choices as parameters).
+KERNEL = Kernel(
+    init=_init,
+    resume=_resume,
+    capacity=lambda h, w, s: s.nflow + s.nflow // 4 + 16,
+    progress=_progress,
+    stats=lambda s: {"searches": int(s.ctr[1]), "labelled": int(s.ctr[2])},
+    warm=warm,
+)

@@ -17,7 +17,7 @@ import numpy as np
 from gridcover.grid import OBSTACLE, OUTSIDE
 from gridcover.metrics import footprint_mask
 from gridcover.result import CoverageResult
-from gridcover.sim import STEP_FLOW, STEP_SWEEP
+from gridcover.trace import STEP_FLOW, STEP_SWEEP
 
 __all__ = ["DETAIL_MAX_CELLS", "plot_result"]
 

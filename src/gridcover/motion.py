@@ -1,0 +1,103 @@
+"""How the agent moves on the grid: the one direction table, shared by every planner.
+
+A move goes to one of the four cardinal neighbours (the paper's motion). Two conventions
+name them, and both are defined here once:
+
+* **Headings**, for planners that keep one (the spirals, LSSP's turns): clockwise from east,
+  :data:`EAST` = 0 (the grid's +column), :data:`SOUTH` = 1 (+row), :data:`WEST` = 2,
+  :data:`NORTH` = 3. Turning right is ``+1`` modulo 4, left ``+3``. :data:`DR` and :data:`DC`
+  give a heading's row and column step.
+* **The tie-break order** of every search and local choice: among equal options, the
+  neighbour with the smallest paper id first — up, left, right, down
+  (:data:`TIE_ORDER`, as headings: north, west, east, south). :func:`neighbour4` walks it.
+
+Cells are flat indices ``row * w + col`` (``docs/coordinates.md``).
+"""
+
+from __future__ import annotations
+
+from gridcover._jit import jit_noalloc
+
+__all__ = [
+    "DC",
+    "DR",
+    "EAST",
+    "NORTH",
+    "SOUTH",
+    "TIE_ORDER",
+    "WEST",
+    "heading_of",
+    "is_step",
+    "neighbour",
+    "neighbour4",
+    "offset",
+]
+
+EAST = 0
+SOUTH = 1
+WEST = 2
+NORTH = 3
+#: Row and column step of each heading (east, south, west, north).
+DR = (0, 1, 0, -1)
+DC = (1, 0, -1, 0)
+#: The tie-break order up, left, right, down, as headings.
+TIE_ORDER = (NORTH, WEST, EAST, SOUTH)
+
+
+@jit_noalloc
+def neighbour4(h: int, w: int, i: int, k: int) -> int:
+    """The ``k``-th 4-neighbour of flat cell ``i`` in the tie-break order (0 up, 1 left,
+    2 right, 3 down), or -1 if it is off the grid."""
+    if k == 0:
+        return i - w if i >= w else -1
+    if k == 1:
+        return i - 1 if i % w != 0 else -1
+    if k == 2:
+        return i + 1 if i % w != w - 1 else -1
+    return i + w if i + w < h * w else -1
+
+
+@jit_noalloc
+def neighbour(h: int, w: int, i: int, heading: int) -> int:
+    """The cell one step from ``i`` along ``heading``, or -1 off the grid."""
+    r = i // w
+    c = i - r * w
+    if heading == EAST:
+        return i + 1 if c < w - 1 else -1
+    if heading == SOUTH:
+        return i + w if r < h - 1 else -1
+    if heading == WEST:
+        return i - 1 if c > 0 else -1
+    return i - w if r > 0 else -1
+
+
+@jit_noalloc
+def offset(w: int, heading: int) -> int:
+    """The flat offset of one move along ``heading``."""
+    if heading == EAST:
+        return 1
+    if heading == SOUTH:
+        return w
+    if heading == WEST:
+        return -1
+    return -w
+
+
+@jit_noalloc
+def heading_of(w: int, frm: int, to: int) -> int:
+    """The heading of the move from ``frm`` to its 4-neighbour ``to``."""
+    d = to - frm
+    if d == 1:
+        return EAST
+    if d == w:
+        return SOUTH
+    if d == -1:
+        return WEST
+    return NORTH
+
+
+@jit_noalloc
+def is_step(w: int, frm: int, to: int) -> bool:
+    """Whether ``to`` is a 4-neighbour of ``frm`` (both on a grid ``w`` cells wide)."""
+    d = to - frm
+    return bool(d == w or d == -w or (d == 1 and to % w != 0) or (d == -1 and frm % w != 0))
