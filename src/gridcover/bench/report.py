@@ -153,7 +153,7 @@ def _paths(rows: list[dict[str, Any]], planners: list[str], outdir: Path) -> Non
     import numpy as np
 
     import gridcover
-    from gridcover.bench import MapSpec, load_spec
+    from gridcover.bench.maps import MapSpec, load_spec
 
     pick = [r for r in rows if r["cells"] >= 1024 and r["free"] < r["cells"]] or rows
     first = min(pick, key=lambda r: (r["cells"], r["map"], r["start"]))

@@ -1,0 +1,16 @@
+"""The comparison harness: maps × planners × starts × parameters → one table, a summary, plots.
+
+``gridcover bench MAPS... --planners a,b --out DIR`` (see :func:`bench`). The parts:
+
+- :mod:`~gridcover.bench.maps` — map arguments, their grids and starts;
+- :mod:`~gridcover.bench.run` — the runner: runs, ``DIR/results.csv``;
+- :mod:`~gridcover.bench.report` — ``summary.md`` and the plots.
+"""
+
+from __future__ import annotations
+
+from gridcover.bench.maps import expand_maps, load_spec
+from gridcover.bench.report import write_report
+from gridcover.bench.run import BENCH_SCHEMA, COLUMNS, bench
+
+__all__ = ["BENCH_SCHEMA", "COLUMNS", "bench", "expand_maps", "load_spec", "write_report"]
