@@ -3,8 +3,10 @@
 ``gridcover bench MAPS... --planners a,b --out DIR`` (see :func:`bench`). The parts:
 
 - :mod:`~gridcover.bench.maps` — map arguments, their grids and starts;
-- :mod:`~gridcover.bench.run` — the runner: runs, ``DIR/results.csv``;
-- :mod:`~gridcover.bench.report` — ``summary.md`` and the plots.
+- :mod:`~gridcover.bench.run` — the runner: runs, ``DIR/results.csv``, the pictured runs'
+  paths in ``DIR/paths/``;
+- :mod:`~gridcover.bench.pictures` — which runs ``paths.png`` shows, and their files;
+- :mod:`~gridcover.bench.report` — ``summary.md`` and the plots, from those files only.
 """
 
 from __future__ import annotations

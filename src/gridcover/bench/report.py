@@ -1,4 +1,9 @@
-"""``summary.md`` and plots from a bench's ``results.csv`` (consumes results only)."""
+"""``summary.md`` and plots from a bench's folder: it reads files only.
+
+It reads ``results.csv`` and the saved paths of the pictured runs (``paths/*.npz``, see
+:mod:`gridcover.bench.pictures`), and the planner registry for each planner's declared goal
+and sensor; it never runs a planner, so a report can be redrawn from a copied folder.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +14,9 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from gridcover.bench import pictures
 from gridcover.planners import PLANNERS
 
 __all__ = ["write_report"]
@@ -25,15 +33,18 @@ def _rows(csv_path: Path) -> list[dict[str, Any]]:
         r["verified"] = r["verified"] == "True"
         params = json.loads(r["params"] or "{}")
         r["params_dict"] = params
-        r["label"] = r["planner"] + "".join(f" {k}={v}" for k, v in sorted(params.items()))
+        r["label"] = pictures.label(r["planner"], params)
         bound = int(r["bound_sense"])
         r["ratio"] = int(r["moves"]) / bound if bound else float("nan")
     return rows
 
 
-def write_report(csv_path: Path, outdir: Path) -> None:
+def write_report(csv_path: str | Path, outdir: str | Path) -> None:
     """Write ``summary.md`` and the plots (``moves_vs_bound.png``, ``coverage.png``,
-    ``turns.png``, ``paths.png``) beside ``results.csv``."""
+    ``turns.png``, ``paths.png``) into ``outdir``, from ``results.csv`` and the path files
+    in ``paths/`` beside it. Without path files, ``paths.png`` is not drawn (the summary says
+    so)."""
+    csv_path, outdir = Path(csv_path), Path(outdir)
     rows = _rows(csv_path)
     if not rows:
         (outdir / "summary.md").write_text("# Bench summary\n\nNo runs.\n")
@@ -99,9 +110,50 @@ def write_report(csv_path: Path, outdir: Path) -> None:
                 f"{statistics.mean(r['turns'] for r in g):.0f} | "
                 f"{1000 * statistics.mean(r['cpu_seconds'] for r in g):.1f} |"
             )
-    lines += ["", "Plots: `moves_vs_bound.png`, `coverage.png`, `turns.png`, `paths.png`.", ""]
+    shown = _pictured(rows, pictures.load_paths(csv_path.parent / pictures.PATHS_DIR))
+    if shown:
+        first = shown[0]
+        lines += [
+            "",
+            "Plots: `moves_vs_bound.png`, `coverage.png`, `turns.png`, `paths.png`.",
+            "",
+            f"`paths.png`: each planner's path on `{first.map}` from "
+            f"({first.start[0]},{first.start[1]}), from the saved paths in "
+            f"`{pictures.PATHS_DIR}/`.",
+        ]
+        missing = [pl for pl in planners if pl not in {p.label for p in shown}]
+        if missing:
+            lines.append(f"No saved path there for: {', '.join(missing)}.")
+    else:
+        lines += [
+            "",
+            "Plots: `moves_vs_bound.png`, `coverage.png`, `turns.png`.",
+            "",
+            f"`paths.png` not drawn: no saved paths in `{pictures.PATHS_DIR}/` "
+            "(they are saved by `gridcover bench`).",
+        ]
+    lines.append("")
     (outdir / "summary.md").write_text("\n".join(lines))
     _plots(rows, planners, families, outdir)
+    if shown:
+        _paths(shown, outdir)
+
+
+def _pictured(
+    rows: list[dict[str, Any]], saved: list[pictures.SavedPath]
+) -> list[pictures.SavedPath]:
+    """The saved paths ``paths.png`` shows, one per planner label, in label order: those on
+    the map and start :func:`pictures.choose` picks among the runs of ``results.csv`` that
+    have a saved path."""
+    by_key = {(r["map"], r["planner"], r["params"], r["start"]): r for r in rows}
+    mine = [p for p in saved if p.key in by_key]
+    chosen = pictures.choose(
+        (by_key[p.key]["cells"], by_key[p.key]["free"], p.key[0], p.key[3]) for p in mine
+    )
+    if chosen is None:
+        return []
+    there = {p.label: p for p in mine if (p.key[0], p.key[3]) == chosen}
+    return [there[pl] for pl in sorted(there)]
 
 
 def _plots(
@@ -143,46 +195,31 @@ def _plots(
         fig.tight_layout()
         fig.savefig(outdir / fname, dpi=120)
         plt.close(fig)
-    _paths(rows, planners, outdir)
 
 
-def _paths(rows: list[dict[str, Any]], planners: list[str], outdir: Path) -> None:
-    """Each planner's path on one map, side by side: the smallest map of at least 32×32
-    cells with obstacles (else the smallest), so that the paths can be told apart."""
+def _paths(shown: list[pictures.SavedPath], outdir: Path) -> None:
+    """Each planner's saved path on the pictured map, side by side."""
     import matplotlib.pyplot as plt
-    import numpy as np
 
-    import gridcover
-    from gridcover.bench.maps import MapSpec, load_spec
-
-    pick = [r for r in rows if r["cells"] >= 1024 and r["free"] < r["cells"]] or rows
-    first = min(pick, key=lambda r: (r["cells"], r["map"], r["start"]))
-    spec = MapSpec(first["map"], first["family"], first["source"])
-    grid = load_spec(spec)
-    r0, c0 = (int(x) for x in first["start"].split(","))
-    ncols = min(4, len(planners))
-    nrows = -(-len(planners) // ncols)
+    ncols = min(4, len(shown))
+    nrows = -(-len(shown) // ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(4 * ncols, 4.5 * nrows + 0.4), squeeze=False)
     flat = list(axes.flat)
-    for ax in flat[len(planners) :]:
+    for ax in flat[len(shown) :]:
         ax.set_visible(False)
-    for ax, pl in zip(flat, planners, strict=False):
-        run = next(r for r in rows if r["label"] == pl)
-        res = gridcover.cover(grid, start=(r0, c0), planner=run["planner"], **run["params_dict"])
+    for ax, p in zip(flat, shown, strict=False):
         ax.imshow(
-            np.where(grid.cells == 1, 0.2, 1.0),
+            np.where(p.cells == 1, 0.2, 1.0),
             cmap="gray",
             vmin=0,
             vmax=1,
             interpolation="nearest",
         )
-        ax.plot(res.path[:, 1], res.path[:, 0], "-", lw=0.7, color="#1f5fd6")
-        ax.set_title(
-            f"{pl}: {res.metrics['moves']} moves, {res.metrics['coverage']:.1%}", fontsize=9
-        )
+        ax.plot(p.path[:, 1], p.path[:, 0], "-", lw=0.7, color="#1f5fd6")
+        ax.set_title(f"{p.label}: {p.moves} moves, {p.coverage:.1%}", fontsize=9)
         ax.set_xticks([])
         ax.set_yticks([])
-    fig.suptitle(first["map"], fontsize=9)
+    fig.suptitle(shown[0].map, fontsize=9)
     fig.tight_layout(rect=(0, 0, 1, 0.97), h_pad=2.0)
     fig.savefig(outdir / "paths.png", dpi=120)
     plt.close(fig)

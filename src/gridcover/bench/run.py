@@ -5,6 +5,12 @@ Every run goes through the same :func:`gridcover.cover` simulator and
 ``DIR/results.csv`` has one row per run, the schema in its first column
 (``gridcover.bench/1``); rows are appended as runs finish, so an interrupted bench loses
 nothing, and a rerun skips every (map, planner, params, start) already in the file.
+
+The runs that ``paths.png`` pictures (:mod:`gridcover.bench.pictures`) are chosen here, over
+every run of the bench (those in the file and the new ones), and their paths saved as
+``DIR/paths/*.npz`` before their rows are written, so that the report reads files only. A
+pictured run that is already in the file but has no saved path (a folder from before path
+files, or a deleted one) is run again for its path alone.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from pathlib import Path
 from typing import Any
 
+from gridcover.bench import pictures
 from gridcover.bench.maps import MapSpec, expand_maps, load_spec, starts_for
 from gridcover.bench.report import write_report
 from gridcover.errors import GridcoverError
@@ -67,11 +74,20 @@ def _param_sets(planner: str, grid_params: dict[str, list[str]]) -> list[dict[st
 
 _CACHE: dict[str, Grid] = {}
 
+# what a worker sends back: the row, and for a pictured run the grid and the path
+Outcome = tuple[dict[str, Any], dict[str, Any] | None]
+Task = tuple[MapSpec, str, dict[str, str], tuple[int, int], bool]
+
 
 def _run_one(
-    spec: MapSpec, planner: str, params: dict[str, str], start: tuple[int, int]
-) -> dict[str, Any]:
-    """One run in a worker process: cover, verify, one row of results.csv."""
+    spec: MapSpec,
+    planner: str,
+    params: dict[str, str],
+    start: tuple[int, int],
+    keep_path: bool = False,
+) -> Outcome:
+    """One run in a worker process: cover, verify, one row of results.csv (and, if
+    ``keep_path``, what its path file needs: the grid's cells, the path, the coverage)."""
     import gridcover
 
     grid = _CACHE.get(spec.id)
@@ -86,7 +102,7 @@ def _run_one(
     v = gridcover.verify(grid, r)
     m = r.metrics
     free_comp = round(m["visited"] / m["visit_coverage"]) if m["visit_coverage"] else 0
-    return {
+    row = {
         "schema": BENCH_SCHEMA,
         "map": spec.id,
         "family": spec.family,
@@ -110,10 +126,53 @@ def _run_one(
         "bound_visit": max(0, free_comp - 1),
         "source": spec.source,
     }
+    picture = (
+        {"cells": grid.cells, "path": r.path, "coverage": float(m["coverage"])}
+        if keep_path
+        else None
+    )
+    return row, picture
 
 
-def _key(row: dict[str, Any]) -> tuple[str, str, str, str]:
+def _key(row: dict[str, Any]) -> pictures.Key:
     return (str(row["map"]), str(row["planner"]), str(row["params"]), str(row["start"]))
+
+
+def _save_picture(folder: Path, row: dict[str, Any], picture: dict[str, Any]) -> None:
+    r, c = (int(x) for x in str(row["start"]).split(","))
+    planner = str(row["planner"])
+    params = str(row["params"])
+    pictures.save_path(
+        folder,
+        map_id=str(row["map"]),
+        family=str(row["family"]),
+        planner=planner,
+        params=params,
+        run_label=pictures.label(planner, json.loads(params or "{}")),
+        start=(r, c),
+        cells=picture["cells"],
+        path=picture["path"],
+        moves=int(row["moves"]),
+        coverage=float(picture["coverage"]),
+    )
+
+
+def _backfill(folder: Path, rows: list[dict[str, Any]]) -> None:
+    """Save the paths of pictured runs that are in results.csv but have no path file, by
+    running them again (the path only; their rows stay as they are)."""
+    for row in rows:
+        if (folder / pictures.file_name(_key(row))).exists():
+            continue
+        spec = MapSpec(str(row["map"]), str(row["family"]), str(row["source"]))
+        r, c = (int(x) for x in str(row["start"]).split(","))
+        try:
+            again, picture = _run_one(
+                spec, str(row["planner"]), json.loads(row["params"] or "{}"), (r, c), True
+            )
+        except (GridcoverError, OSError):
+            continue  # its map is gone or its planner unknown: the report says what is missing
+        if picture is not None:
+            _save_picture(folder, {**again, "params": row["params"]}, picture)
 
 
 def bench(
@@ -130,7 +189,8 @@ def bench(
     """Run every planner on every map (and start, and parameter set); write ``DIR``.
 
     Returns the path of ``results.csv``. ``jobs`` worker processes (default: the cores);
-    ``scheduler`` is the address of a Dask distributed scheduler to use instead.
+    ``scheduler`` is the address of a Dask distributed scheduler to use instead. The paths
+    of the pictured runs go to ``DIR/paths/``; the report is written at the end.
     """
     from gridcover.planners import get_planner
 
@@ -139,20 +199,30 @@ def bench(
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     csv_path = outdir / "results.csv"
-    done: set[tuple[str, str, str, str]] = set()
+    paths_dir = outdir / pictures.PATHS_DIR
+    old: list[dict[str, Any]] = []
     if csv_path.exists():
         with open(csv_path, newline="") as f:
-            done = {_key(r) for r in csv.DictReader(f)}
+            old = list(csv.DictReader(f))
+    done = {_key(r) for r in old}
+    # every (map, start) the bench will have rows for: the pictured one is chosen among them
+    candidates = [(int(r["cells"]), int(r["free"]), str(r["map"]), str(r["start"])) for r in old]
     specs = expand_maps(maps)
-    tasks = []
+    todo: list[tuple[MapSpec, str, dict[str, str], tuple[int, int]]] = []
     for spec in specs:
         grid = load_spec(spec)
         for s in starts_for(grid, starts, spec.id):
+            candidates.append((grid.size, grid.free_count, spec.id, f"{s[0]},{s[1]}"))
             for planner in planners:
                 for ps in _param_sets(planner, params or {}):
                     key = (spec.id, planner, json.dumps(ps, sort_keys=True), f"{s[0]},{s[1]}")
                     if key not in done:
-                        tasks.append((spec, planner, ps, s))
+                        todo.append((spec, planner, ps, s))
+    chosen = pictures.choose(candidates)
+    tasks: list[Task] = [
+        (spec, pl, ps, s, (spec.id, f"{s[0]},{s[1]}") == chosen) for spec, pl, ps, s in todo
+    ]
+    _backfill(paths_dir, [r for r in old if (r["map"], r["start"]) == chosen])
     new_file = not csv_path.exists() or csv_path.stat().st_size == 0
     total = len(tasks)
     with open(csv_path, "a", newline="") as f:
@@ -161,8 +231,11 @@ def bench(
             writer.writeheader()
         finished = 0
 
-        def record(row: dict[str, Any]) -> None:
+        def record(outcome: Outcome) -> None:
             nonlocal finished
+            row, picture = outcome
+            if picture is not None:  # the path file first: a row never lacks its picture
+                _save_picture(paths_dir, row, picture)
             writer.writerow(row)
             f.flush()
             finished += 1
@@ -182,9 +255,9 @@ def bench(
     return csv_path
 
 
-def _run_pool(jobs: int, tasks: list[Any], record: Callable[[dict[str, Any]], None]) -> None:
+def _run_pool(jobs: int, tasks: list[Task], record: Callable[[Outcome], None]) -> None:
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        pending: set[Future[dict[str, Any]]] = set()
+        pending: set[Future[Outcome]] = set()
         it = iter(tasks)
         for t in itertools.islice(it, 4 * jobs):
             pending.add(pool.submit(_run_one, *t))
@@ -197,7 +270,7 @@ def _run_pool(jobs: int, tasks: list[Any], record: Callable[[dict[str, Any]], No
                     pending.add(pool.submit(_run_one, *nxt))
 
 
-def _run_dask(address: str, tasks: list[Any], record: Callable[[dict[str, Any]], None]) -> None:
+def _run_dask(address: str, tasks: list[Task], record: Callable[[Outcome], None]) -> None:
     try:
         from dask.distributed import Client, as_completed
     except ImportError:
