@@ -152,7 +152,7 @@ def _pictured(
     )
     if chosen is None:
         return []
-    there = {p.label: p for p in mine if (p.key[0], p.key[3]) == chosen}
+    there = {by_key[p.key]["label"]: p for p in mine if (p.key[0], p.key[3]) == chosen}
     return [there[pl] for pl in sorted(there)]
 
 
