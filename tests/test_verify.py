@@ -37,16 +37,15 @@ def test_entering_an_obstacle_is_caught(fig3):
     assert not v.ok and any("obstacle" in r and "(0, 4)" in r for r in v.reasons)
 
 
-def test_entering_an_unsensed_cell_is_caught():
+def test_a_path_not_beginning_at_the_claimed_start_is_refused():
     g = Grid(np.zeros((3, 3), np.uint8))
-    # a path whose start is not path[0]'s sensed neighbourhood: claims start (0,0), walks from (2,2)
-    d = {"start": [0, 0], "path": [[0, 0], [0, 1]]}
-    assert gridcover.verify(g, d).ok
-    d = {"path": [[2, 2], [2, 1], [1, 1]]}
-    assert gridcover.verify(g, d).ok
-    d = {"start": [0, 0], "path": [[2, 2], [2, 1]]}
-    v = gridcover.verify(g, d)
-    assert not v.ok and any("not the start" in r for r in v.reasons)
+    # path[0] is the claimed start, or no start is claimed: accepted
+    assert gridcover.verify(g, {"start": [0, 0], "path": [[0, 0], [0, 1]]}).ok
+    assert gridcover.verify(g, {"path": [[2, 2], [2, 1], [1, 1]]}).ok
+    # claims start (0, 0) but walks from (2, 2): refused for that reason alone
+    v = gridcover.verify(g, {"start": [0, 0], "path": [[2, 2], [2, 1]]})
+    assert not v.ok
+    assert v.reasons == ["path[0] (2, 2) is not the start (0, 0)"]
 
 
 def test_off_grid_is_caught():
@@ -91,6 +90,25 @@ def test_a_teleport_enters_an_unsensed_cell():
     assert not v.ok
     assert any("(2, 2) entered at step 1 before it was sensed" in r for r in v.reasons)
     assert any("4-neighbour" in r for r in v.reasons)
+
+
+def test_entering_a_cell_before_it_was_sensed_is_caught_at_a_later_step():
+    """Only a jump can enter an unsensed cell (a 4-neighbour step always enters a cell the
+    previous cell sensed); the verifier names the cell and the step, after a revisit too."""
+    g = Grid(np.zeros((4, 4), np.uint8))
+    v = gridcover.verify(g, {"path": [[0, 0], [0, 1], [0, 0], [3, 3], [3, 2]]})
+    assert v.reasons == [
+        "1 steps are not to a 4-neighbour, first at step 3: (0, 0) -> (3, 3)",
+        "cell (3, 3) entered at step 3 before it was sensed",
+    ]
+
+
+def test_a_jump_into_a_sensed_cell_is_only_a_bad_step():
+    """(1, 1) was sensed from (0, 1): jumping there breaks the 4-neighbour rule, not the
+    sensed-before-entered one."""
+    g = Grid(np.zeros((4, 4), np.uint8))
+    v = gridcover.verify(g, {"path": [[0, 0], [0, 1], [0, 2], [1, 1]]})
+    assert v.reasons == ["1 steps are not to a 4-neighbour, first at step 3: (0, 2) -> (1, 1)"]
 
 
 def test_duplicate_and_off_grid_claims_are_caught(fig3):
