@@ -20,6 +20,7 @@ __all__ = [
     "OBSTACLE",
     "OUTSIDE",
     "Cell",
+    "Components",
     "Grid",
     "as_grid",
     "cell_id",
@@ -75,6 +76,31 @@ def parse_cell(text: str, shape: tuple[int, int]) -> Cell:
     if not (0 <= r < h and 0 <= c < w):
         raise InvalidStartError(f"cell ({r}, {c}) is outside the {h}x{w} grid")
     return r, c
+
+
+@dataclass(frozen=True)
+class Components:
+    """The 4-connected components of a grid's free cells (:meth:`Grid.components`).
+
+    Attributes
+    ----------
+    count
+        How many components there are (0 on a grid with no free cell).
+    sizes
+        The cells of each component, in label order: by each component's first cell in
+        row-major order.
+    largest
+        The size of the largest component (0 with no free cell).
+    top_left
+        The largest component's cell nearest the top-left corner: smallest ``row + col``,
+        then smallest row. When several components are the largest, the first in label
+        order. ``None`` with no free cell.
+    """
+
+    count: int
+    sizes: tuple[int, ...]
+    largest: int
+    top_left: Cell | None
 
 
 @dataclass(frozen=True, eq=False)
@@ -179,26 +205,40 @@ class Grid:
 
         The map's own start if it names one; else C1 = ``(0, 0)`` if free; else the free cell
         nearest the top-left corner (smallest ``row + col``, then smallest row) within the
-        largest 4-connected free component. Raises :class:`InvalidStartError` on a grid with
-        no free cell.
+        largest 4-connected free component (:meth:`components`). Raises
+        :class:`InvalidStartError` on a grid with no free cell.
         """
         if self.start is not None:
             return self.check_start(self.start)
         if self.cells[0, 0] == FREE:
             return 0, 0
+        top_left = self.components().top_left
+        if top_left is None:
+            raise InvalidStartError(f"{self.name}: the grid has no free cell to start from")
+        return top_left
+
+    def components(self) -> Components:
+        """The 4-connected components of the free cells, and where the largest one starts.
+
+        >>> g = Grid(np.array([[1, 0, 1], [0, 1, 0], [0, 1, 0]], np.uint8))
+        >>> g.components()
+        Components(count=3, sizes=(1, 2, 2), largest=2, top_left=(1, 0))
+        """
         from scipy import ndimage
 
-        free = self.cells == FREE
-        if not free.any():
-            raise InvalidStartError(f"{self.name}: the grid has no free cell to start from")
-        lab, _ = ndimage.label(free)
-        sizes = np.bincount(lab.ravel())
-        sizes[0] = 0
-        big = int(np.argmax(sizes))
+        lab, n = ndimage.label(self.cells == FREE)
+        if n == 0:
+            return Components(count=0, sizes=(), largest=0, top_left=None)
+        sizes = np.bincount(lab.ravel())[1:]
+        big = int(np.argmax(sizes)) + 1
         rows, cols = np.nonzero(lab == big)
-        order = np.lexsort((rows, rows + cols))
-        k = int(order[0])
-        return int(rows[k]), int(cols[k])
+        k = int(np.lexsort((rows, rows + cols))[0])
+        return Components(
+            count=int(n),
+            sizes=tuple(sizes.tolist()),
+            largest=int(sizes[big - 1]),
+            top_left=(int(rows[k]), int(cols[k])),
+        )
 
 
 def as_grid(grid: Grid | ArrayLike, name: str = "<array>") -> Grid:
