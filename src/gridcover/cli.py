@@ -21,7 +21,6 @@ from gridcover.grid import Grid, parse_cell
 __all__ = ["main"]
 
 DEFAULT_SCENARIO = "paper-fig4"
-ID_LIST_MAX_CELLS = 400
 PROGRESS_MIN_CELLS = 250_000  # fields from this size up show a progress bar
 
 
@@ -90,12 +89,6 @@ def _params(items: tuple[str, ...]) -> dict[str, Any]:
         k, v = item.split("=", 1)
         out[k.strip()] = v.strip()
     return out
-
-
-def _fmt_cells(cells: Any, w: int, style: str) -> str:
-    if style == "paper":
-        return " ".join(f"C{int(r) * w + int(c) + 1}" for r, c in cells)
-    return " ".join(f"({int(r)},{int(c)})" for r, c in cells)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -207,6 +200,7 @@ def run(
     """
     from gridcover.api import cover
     from gridcover.planners import get_planner
+    from gridcover.summary import choose_start, run_report
     from gridcover.verify import verify
 
     # check every option before the run, so no work is lost to a typo
@@ -226,18 +220,7 @@ def run(
     spec = get_planner(planner)
     given = _params(params)
     spec.resolve_params(given)  # fail on a bad parameter before the run
-    if start is not None:
-        s = grid.check_start(parse_cell(start, grid.shape))
-        how = "given"
-    else:
-        s = grid.default_start()
-        how = (
-            "the map's start"
-            if grid.start is not None
-            else (
-                "C1" if s == (0, 0) else "nearest the top-left corner in the largest free component"
-            )
-        )
+    s, how = choose_start(grid, None if start is None else parse_cell(start, grid.shape))
     with _progress_bar(grid.size >= PROGRESS_MIN_CELLS and not quiet) as progress:
         result = cover(grid, start=s, planner=planner, budget=budget, progress=progress, **given)
         if progress:
@@ -248,55 +231,10 @@ def run(
     def echo(message: str) -> None:
         click.echo(message, err=to_stdout)
 
-    h, w = grid.shape
-    m = result.metrics
-    style = ids
-    if not quiet:
-        echo(
-            f"map: {source} ({h}x{w}, {grid.free_count} free, {grid.obstacle_count} obstacles"
-            + (f", {grid.outside_count} outside" if grid.outside_count else "")
-            + ")"
-        )
-        if grid.resolution is not None:
-            k = grid.meta.get("cell_pixels")
-            echo(
-                f"frame: {grid.resolution:g} m a cell, origin {tuple(grid.origin or ())}"
-                + (f" (coarsened {k}x{k})" if k else "")
-            )
-        echo(f"planner: {spec.name}" + (f" {result.params}" if result.params else ""))
-        echo(f"start: {_fmt_cells([s], w, style)} = ({s[0]},{s[1]}) [{how}]")
-        if h * w <= ID_LIST_MAX_CELLS:
-            echo(f"traversal ({len(result.path)} cells): {_fmt_cells(result.path, w, style)}")
-        else:
-            echo(f"traversal: {len(result.path)} cells (list them with --json)")
-        listed = 200 if h * w <= 100 * ID_LIST_MAX_CELLS else 20  # cells named per list
-        found = result.obstacles_found
-        echo(
-            f"obstacles found ({len(found)}): "
-            + (_fmt_cells(found[:listed], w, style) or "none")
-            + (" ..." if len(found) > listed else "")
-        )
-        uns = result.unsensed
-        if len(uns):
-            blocked = {(int(r), int(c)) for r, c in result.blocked}
-            named = [
-                _fmt_cells([u], w, style)
-                + (" (blocked)" if (int(u[0]), int(u[1])) in blocked else "")
-                for u in uns[:listed]
-            ]
-            echo(
-                f"not scanned ({len(uns)}, {len(blocked)} blocked): "
-                + " ".join(named)
-                + (" ..." if len(uns) > listed else "")
-            )
-        else:
-            echo("not scanned: none")
-    echo(
-        f"status: {result.status}; moves {m['moves']}, turns {m['turns']}, visited {m['visited']}, "
-        f"revisits {m['revisits']}, sensed {m['sensed']}, coverage {m['coverage']:.2%}, "
-        f"flow redundancy {m['flow_redundancy']:.2%}, {m['seconds'] * 1000:.1f} ms"
-    )
-    echo(f"verifier: {verdict}")
+    for line in run_report(
+        result, verdict, source=source, how=how, ids="rc" if ids == "rc" else "paper", quiet=quiet
+    ):
+        echo(line)
     if json_out:
         if to_stdout:
             result.write_json(sys.stdout)
@@ -372,36 +310,13 @@ def info(
     map_path: str, cell_size: float | None, cell_pixels: int | None, threshold: float | None
 ) -> None:
     """Describe MAP: size, resolution, cell counts, reachable components, the largest one."""
-    import numpy as np
-    from scipy import ndimage
+    from gridcover.summary import map_report
 
-    grid, _ = _load(
+    grid, source = _load(
         map_path, None, cell_size=cell_size, cell_pixels=cell_pixels, threshold=threshold
     )
-    h, w = grid.shape
-    click.echo(f"map: {map_path}")
-    click.echo(f"size: {h} rows x {w} columns = {grid.size} cells")
-    if grid.resolution is not None:
-        click.echo(f"resolution: {grid.resolution:g} m a cell; origin (x, y, yaw) {grid.origin}")
-    if grid.meta.get("cell_pixels"):
-        click.echo(
-            f"coarsened: {grid.meta['cell_pixels']}x{grid.meta['cell_pixels']} map cells a cell"
-        )
-    click.echo(
-        f"cells: {grid.free_count} free, {grid.obstacle_count} obstacle, "
-        f"{grid.outside_count} outside"
-    )
-    lab, n = ndimage.label(grid.cells == 0)
-    click.echo(f"reachable components (4-connected free): {n}")
-    if n:
-        sizes = np.bincount(lab.ravel())[1:]
-        big = int(np.argmax(sizes)) + 1
-        rows, cols = np.nonzero(lab == big)
-        k = int(np.lexsort((rows, rows + cols))[0])
-        click.echo(
-            f"largest: {int(sizes[big - 1])} cells; its cell nearest the top-left is "
-            f"({int(rows[k])},{int(cols[k])})"
-        )
+    for line in map_report(grid, source):
+        click.echo(line)
 
 
 @cli.command(name="bench")
