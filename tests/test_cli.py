@@ -185,3 +185,11 @@ def test_bad_output_names_fail_before_the_run(capsys):
     assert code == 2 and "must end in .json or .npz" in err and out == ""
     code, out, err = cli(capsys, "run", "--plot", "f.txt")
     assert code == 2 and "must end in .png" in err
+    # the accepted endings come from the writers' constants; the wording stays
+    for option, name, want in [
+        ("--out", "r.csv", "the file name must end in .json or .npz"),
+        ("--plot", "f.gif", "the file name must end in .png, .svg or .pdf"),
+        ("--waypoints", "w.txt", "the name must end in .csv, .json, .geojson or .yaml"),
+    ]:
+        code, out, err = cli(capsys, "run", option, name)
+        assert (code, out, err) == (2, "", f"gridcover: error: {option} {name}: {want}\n")

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import sys
 import warnings
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -89,6 +89,13 @@ def _params(items: tuple[str, ...]) -> dict[str, Any]:
         k, v = item.split("=", 1)
         out[k.strip()] = v.strip()
     return out
+
+
+def _one_of(suffixes: Sequence[str]) -> str:
+    """``.a, .b or .c``: the file name endings an option accepts, for its error message."""
+    if len(suffixes) == 1:
+        return suffixes[0]
+    return ", ".join(suffixes[:-1]) + " or " + suffixes[-1]
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -199,21 +206,25 @@ def run(
     then checks the run with the independent verifier.
     """
     from gridcover.api import cover
+    from gridcover.io.waypoints import WAYPOINT_SUFFIXES
     from gridcover.planners import get_planner
+    from gridcover.result import RESULT_SUFFIXES
     from gridcover.summary import choose_start, run_report
     from gridcover.verify import verify
+    from gridcover.viz.figure import FIGURE_SUFFIXES
 
     # check every option before the run, so no work is lost to a typo
-    if out_file and not out_file.endswith((".json", ".npz")):
-        raise GridcoverError(f"--out {out_file}: the file name must end in .json or .npz")
-    if plot_out and not plot_out.lower().endswith((".png", ".svg", ".pdf")):
-        raise GridcoverError(f"--plot {plot_out}: the file name must end in .png, .svg or .pdf")
-    if waypoints_out and not waypoints_out.lower().endswith(
-        (".csv", ".json", ".geojson", ".yaml", ".yml")
-    ):
+    if out_file and not out_file.endswith(RESULT_SUFFIXES):
         raise GridcoverError(
-            f"--waypoints {waypoints_out}: the name must end in .csv, .json, .geojson or .yaml"
+            f"--out {out_file}: the file name must end in {_one_of(RESULT_SUFFIXES)}"
         )
+    if plot_out and not plot_out.lower().endswith(FIGURE_SUFFIXES):
+        raise GridcoverError(
+            f"--plot {plot_out}: the file name must end in {_one_of(FIGURE_SUFFIXES)}"
+        )
+    if waypoints_out and not waypoints_out.lower().endswith(WAYPOINT_SUFFIXES):
+        named = [s for s in WAYPOINT_SUFFIXES if s != ".yml"]  # .yaml's other spelling: unsaid
+        raise GridcoverError(f"--waypoints {waypoints_out}: the name must end in {_one_of(named)}")
     grid, source = _load(
         map_path, scenario, cell_size=cell_size, cell_pixels=cell_pixels, threshold=threshold
     )

@@ -29,6 +29,7 @@ __all__ = ["SCHEMA", "STATUSES", "CoverageResult", "build_result", "read_result"
 
 SCHEMA = "gridcover.result/1"
 STATUSES = ("complete", "incomplete", "budget_exhausted", "illegal_move")
+RESULT_SUFFIXES = (".json", ".npz")  #: the result files write_json / write_npz make
 
 
 @dataclass(frozen=True, eq=False)

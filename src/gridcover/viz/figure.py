@@ -19,8 +19,9 @@ from gridcover.metrics import footprint_mask
 from gridcover.result import CoverageResult
 from gridcover.sim import STEP_FLOW, STEP_SWEEP
 
-__all__ = ["DETAIL_MAX_CELLS", "plot_result"]
+__all__ = ["DETAIL_MAX_CELLS", "FIGURE_SUFFIXES", "plot_result"]
 
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")  #: the figure files gridcover writes (--plot)
 DETAIL_MAX_CELLS = 900  #: up to this many cells: ids, circles and arrows, like the paper
 LINE_MAX_STEPS = 200_000  #: up to this many steps the path is a line, else coloured cells
 RASTER_MAX_PX = 2000  #: larger fields are reduced to at most this many cells a side
