@@ -49,6 +49,41 @@ class ParamSpec:
             )
         return v
 
+    @property
+    def kind(self) -> Literal["choice", "int", "float", "bool", "str"]:
+        """How a value is entered: ``choice`` (one of :attr:`choices`), ``int``, ``float``,
+        ``bool`` or ``str``.
+
+        >>> PLANNERS["tracc"].params[0].kind, PLANNERS["ccdstar"].params[1].kind
+        ('choice', 'int')
+        """
+        if self.choices is not None:
+            return "choice"
+        if self.type is int:
+            return "int"
+        if self.type is float:
+            return "float"
+        if isinstance(self.default, bool) or "bool" in getattr(self.type, "__name__", ""):
+            return "bool"
+        return "str"
+
+    def to_dict(self) -> dict[str, Any]:
+        """The declaration as JSON-ready data: ``name``, ``kind``, ``default``, ``help``,
+        ``choices`` (a list, or ``None``), ``low``, ``high``.
+
+        >>> PLANNERS["tracc"].params[1].to_dict()["kind"]
+        'bool'
+        """
+        return {
+            "name": self.name,
+            "kind": self.kind,
+            "default": self.default,
+            "help": self.help,
+            "choices": list(self.choices) if self.choices is not None else None,
+            "low": self.low,
+            "high": self.high,
+        }
+
 
 @dataclass(frozen=True)
 class PlannerSpec:
@@ -81,6 +116,23 @@ class PlannerSpec:
                     f"planner {self.name} has no parameter {name!r} (its parameters: {valid})"
                 )
         return {p.name: p.coerce(given.get(p.name, p.default)) for p in self.params}
+
+    def to_dict(self) -> dict[str, Any]:
+        """What a front end shows of the planner, JSON-ready: ``name``, ``summary``,
+        ``citation``, ``online``, ``goal`` and ``params`` (each :meth:`ParamSpec.to_dict`).
+        The simulator's ``/api/meta`` lists these.
+
+        >>> [p["name"] for p in PLANNERS["lssp"].to_dict()["params"]]
+        ['enclosure', 'turn_cost']
+        """
+        return {
+            "name": self.name,
+            "summary": self.summary,
+            "citation": self.citation,
+            "online": self.online,
+            "goal": self.goal,
+            "params": [p.to_dict() for p in self.params],
+        }
 
 
 def _boolean(value: Any) -> bool:
