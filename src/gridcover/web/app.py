@@ -227,42 +227,7 @@ async def _json_body(request: Request) -> dict[str, Any]:
 def _planner_json() -> list[dict[str, Any]]:
     from gridcover.planners import PLANNERS
 
-    out = []
-    for spec in PLANNERS.values():
-        params = []
-        for p in spec.params:
-            if p.choices is not None:
-                kind = "choice"
-            elif p.type is int:
-                kind = "int"
-            elif p.type is float:
-                kind = "float"
-            elif isinstance(p.default, bool) or "bool" in getattr(p.type, "__name__", ""):
-                kind = "bool"
-            else:
-                kind = "str"
-            params.append(
-                {
-                    "name": p.name,
-                    "kind": kind,
-                    "default": p.default,
-                    "help": p.help,
-                    "choices": list(p.choices) if p.choices is not None else None,
-                    "low": p.low,
-                    "high": p.high,
-                }
-            )
-        out.append(
-            {
-                "name": spec.name,
-                "summary": spec.summary,
-                "citation": spec.citation,
-                "online": spec.online,
-                "goal": spec.goal,
-                "params": params,
-            }
-        )
-    return out
+    return [spec.to_dict() for spec in PLANNERS.values()]
 
 
 def create_app(
