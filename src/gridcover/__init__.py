@@ -12,6 +12,7 @@ from gridcover.errors import (
     InvalidParameterError,
     InvalidStartError,
     MapFormatError,
+    MapTooLargeError,
     UnknownPlannerError,
     UnknownScenarioError,
 )
@@ -34,6 +35,7 @@ __all__ = [
     "InvalidParameterError",
     "InvalidStartError",
     "MapFormatError",
+    "MapTooLargeError",
     "PlannerSpec",
     "UnknownPlannerError",
     "UnknownScenarioError",

@@ -11,6 +11,7 @@ __all__ = [
     "InvalidParameterError",
     "InvalidStartError",
     "MapFormatError",
+    "MapTooLargeError",
     "UnknownPlannerError",
     "UnknownScenarioError",
 ]
@@ -26,6 +27,10 @@ class GridcoverError(Exception):
 
 class MapFormatError(GridcoverError, ValueError):
     """A map file or array that cannot be read as a grid."""
+
+
+class MapTooLargeError(MapFormatError):
+    """A map over a size limit the caller set (pixels of an image, cells of the grid)."""
 
 
 class InvalidStartError(GridcoverError, ValueError):

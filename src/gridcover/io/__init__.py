@@ -8,13 +8,22 @@ The format is taken from the file name's extension and checked against the conte
 | ``.map`` | MovingAI benchmark map |
 | ``.yaml``, ``.yml`` | ROS map_server YAML and its image |
 | ``.png``, ``.pgm``, ``.jpg``, … | an image, thresholded (``threshold``) |
+
+:func:`load_files` reads a map given as bytes by file name (an upload: one map file, or a
+ROS YAML with its image), within size limits.
 """
 
 from __future__ import annotations
 
+import os
+import re
+import tempfile
+import warnings
+from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 
-from gridcover.errors import MapFormatError
+from gridcover.errors import GridcoverError, MapFormatError, MapTooLargeError
 from gridcover.grid import Grid, coarsen
 from gridcover.io.image import IMAGE_SUFFIXES, read_image
 from gridcover.io.movingai import read_movingai, write_movingai
@@ -22,6 +31,7 @@ from gridcover.io.ros import read_ros, write_ros
 from gridcover.io.text import parse_text, read_text, write_text
 
 __all__ = [
+    "load_files",
     "load_map",
     "parse_text",
     "read_image",
@@ -121,3 +131,117 @@ def save_map(grid: Grid, path: str | Path) -> None:
         write_text(grid, p)
     else:
         raise MapFormatError(f"{p}: cannot write {suffix!r} maps (use .txt, .map or .yaml)")
+
+
+_FILE_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")
+
+
+def load_files(
+    files: Mapping[str, bytes],
+    *,
+    cell_pixels: int | None = None,
+    max_pixels: int | None = None,
+    max_cells: int | None = None,
+) -> tuple[Grid, str]:
+    """Read a map given as file contents by name: one map file, or a ROS YAML with its image.
+
+    Returns the grid and the name of the main file (the YAML, or the one file). The files
+    are written to a private temporary folder, removed before the function returns, and
+    read from there with :func:`load_map` (``cell_pixels`` coarsens); a YAML's ``image``
+    that names a path elsewhere is read as the given file of that name, never from the
+    path. The grid's name is the main file's, and messages name the files by their given
+    names: nothing refers to the temporary folder.
+
+    Limits (``None``: none): an image over ``max_pixels`` pixels, or over ``max_cells``
+    cells once coarsened, is refused from its header before it is decoded; a grid over
+    ``max_cells`` cells is refused after reading. Both raise :class:`MapTooLargeError`.
+
+    Raises :class:`MapFormatError` for a file name other than letters, digits, ``.``,
+    ``_`` and ``-`` (at most 100, starting with a letter or digit), for files that are not
+    one map or one YAML with its image, and for any file that cannot be read as a map.
+
+    >>> grid, main = load_files({"m.txt": b"..#\\n.S.\\n"})
+    >>> main, grid.shape, grid.start
+    ('m.txt', (2, 3), (1, 1))
+    """
+    import yaml
+
+    for name in files:
+        if not _FILE_NAME_RE.match(name):
+            raise MapFormatError(f"file name {name!r}: use letters, digits, '.', '_' and '-' only")
+    yamls = [n for n in files if n.lower().endswith((".yaml", ".yml"))]
+    if len(yamls) > 1:
+        raise MapFormatError("upload one ROS YAML at a time (with its image)")
+    if yamls:
+        main = yamls[0]
+    elif len(files) == 1:
+        main = next(iter(files))
+    else:
+        raise MapFormatError("upload one map file, or a ROS YAML together with its image")
+    with tempfile.TemporaryDirectory(prefix="gridcover-sim-") as tmp:
+        d = Path(tmp)
+        for name, data in files.items():
+            (d / name).write_bytes(data)
+        images = [main] if main.lower().endswith(IMAGE_SUFFIXES) else []
+        if yamls:
+            try:
+                meta = yaml.safe_load(files[main].decode("utf-8"))
+            except (yaml.YAMLError, UnicodeDecodeError) as e:
+                first = str(e).splitlines()[0] if str(e) else "syntax error"
+                raise MapFormatError(f"{main}: not a valid YAML file: {first}") from None
+            if not isinstance(meta, dict) or not isinstance(meta.get("image"), str):
+                raise MapFormatError(f"{main}: a ROS map YAML needs an 'image' file name")
+            image = Path(meta["image"]).name
+            if image not in files:
+                raise MapFormatError(
+                    f"{main} names the image {meta['image']!r}: upload it with the YAML"
+                )
+            if meta["image"] != image:  # a path elsewhere: use the given file of that name
+                meta["image"] = image
+                (d / main).write_text(yaml.safe_dump(meta), encoding="utf-8")
+            images = [image]
+        for name in images:
+            _check_image_size(d / name, cell_pixels, max_pixels, max_cells)
+        try:
+            grid = load_map(d / main, cell_pixels=cell_pixels)
+        except GridcoverError as e:
+            raise MapFormatError(str(e).replace(str(d) + os.sep, "")) from None
+        except Exception as e:  # a corrupt file must not escape as any other error
+            raise MapFormatError(f"{main}: cannot read the map ({type(e).__name__})") from None
+        prefix = str(d) + os.sep
+        meta = {k: v.replace(prefix, "") if isinstance(v, str) else v for k, v in grid.meta.items()}
+        grid = replace(grid, name=main, meta=meta)  # no trace of the removed folder
+    if max_cells is not None and grid.size > max_cells:
+        h, w = grid.shape
+        raise MapTooLargeError(f"{h}x{w} = {h * w} cells is over the limit of {max_cells} cells")
+    return grid, main
+
+
+def _check_image_size(
+    path: Path, cell_pixels: int | None, max_pixels: int | None, max_cells: int | None
+) -> None:
+    """Refuse an image with too many pixels from its header, before decoding it."""
+    from PIL import Image
+
+    if max_pixels is None and max_cells is None:
+        return
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            with Image.open(path) as im:
+                w, h = im.size
+    except Exception:  # load_map gives the precise message
+        return
+    k = cell_pixels or 1
+    if (max_pixels is not None and w * h > max_pixels) or (
+        max_cells is not None and (w // k) * (h // k) > max_cells
+    ):
+        limits = []
+        if max_cells is not None:
+            limits.append(f"{max_cells} cells after coarsening")
+        if max_pixels is not None:
+            limits.append(f"{max_pixels} pixels")
+        raise MapTooLargeError(
+            f"{path.name}: {w}x{h} pixels is over the limit ({', '.join(limits)}); "
+            "coarsen it with cell pixels"
+        )
