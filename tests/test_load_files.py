@@ -16,6 +16,10 @@ from conftest import DATA
 from gridcover import MapFormatError, MapTooLargeError
 from gridcover.io import load_files, load_map
 
+with warnings.catch_warnings():  # newer Starlette prefers httpx2 to httpx; either works
+    warnings.simplefilter("ignore")
+    from starlette.testclient import TestClient
+
 
 def _bytes(*names: str) -> dict[str, bytes]:
     return {n: (DATA / n).read_bytes() for n in names}
@@ -186,3 +190,13 @@ def test_a_reader_crash_is_a_map_format_error(monkeypatch):
     with pytest.raises(MapFormatError) as e:
         load_files({"m.txt": b"..\n"})
     assert str(e.value) == "m.txt: cannot read the map (ZeroDivisionError)"
+
+
+def test_the_simulator_names_the_uploaded_file_not_the_temporary_folder():
+    from gridcover.web import Limits, create_app
+    from gridcover.web.runner import RunPool
+
+    with TestClient(create_app(limits=Limits(), pool=RunPool())) as c:  # pool not started
+        r = c.post("/api/upload", files=[("files", ("n.txt", b"##\n#?\n", "text/plain"))])
+    assert r.status_code == 400
+    assert r.json() == {"error": "n.txt: the grid has no free cell to start from"}

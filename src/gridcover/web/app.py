@@ -25,8 +25,6 @@ from __future__ import annotations
 import base64
 import binascii
 import json
-import re
-import tempfile
 import warnings
 from collections.abc import AsyncIterator, Awaitable, Callable, MutableMapping
 from contextlib import asynccontextmanager
@@ -44,14 +42,13 @@ from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
-from gridcover.errors import GridcoverError
+from gridcover.errors import GridcoverError, MapTooLargeError
 from gridcover.grid import OUTSIDE, Grid
 from gridcover.web.runner import RunBusyError, RunFailedError, RunPool, RunTimeoutError
 
 __all__ = ["STATIC", "Limits", "create_app", "field_json"]
 
 STATIC = Path(__file__).parent / "static"
-_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")
 _CSP = (
     "default-src 'self'; img-src 'self' data: blob:; style-src 'self'; script-src 'self'; "
     "connect-src 'self'; object-src 'none'; base-uri 'none'; frame-ancestors 'none'"
@@ -324,12 +321,7 @@ def create_app(
                     raise ApiError(400, "cell_pixels must lie in [1, 1000]")
             blobs: dict[str, bytes] = {}
             for f in files:
-                name = Path(f.filename or "").name
-                if not _NAME_RE.match(name):
-                    raise ApiError(
-                        400,
-                        f"file name {name!r}: use letters, digits, '.', '_' and '-' only",
-                    )
+                name = Path(f.filename or "").name  # load_files checks the name itself
                 if name in blobs:
                     raise ApiError(400, f"file {name} uploaded twice")
                 blobs[name] = await f.read()
@@ -488,73 +480,20 @@ def _version() -> str:
 
 
 def _load_upload(blobs: dict[str, bytes], cell_pixels: int | None, lim: Limits) -> tuple[Grid, str]:
-    """Write the uploaded files to a private folder and read the map from it."""
-    import yaml
+    """Read the uploaded files (:func:`gridcover.io.load_files`) within the limits: a map
+    over them is a 413, any other refusal a 400."""
+    from gridcover.io import load_files
 
-    from gridcover.io import load_map
-    from gridcover.io.image import IMAGE_SUFFIXES
-
-    yamls = [n for n in blobs if n.lower().endswith((".yaml", ".yml"))]
-    if len(yamls) > 1:
-        raise ApiError(400, "upload one ROS YAML at a time (with its image)")
-    if yamls:
-        main = yamls[0]
-    elif len(blobs) == 1:
-        main = next(iter(blobs))
-    else:
-        raise ApiError(400, "upload one map file, or a ROS YAML together with its image")
-    with tempfile.TemporaryDirectory(prefix="gridcover-sim-") as tmp:
-        d = Path(tmp)
-        for name, data in blobs.items():
-            (d / name).write_bytes(data)
-        images = [main] if main.lower().endswith(IMAGE_SUFFIXES) else []
-        if yamls:
-            try:
-                meta = yaml.safe_load(blobs[main].decode("utf-8"))
-            except (yaml.YAMLError, UnicodeDecodeError) as e:
-                first = str(e).splitlines()[0] if str(e) else "syntax error"
-                raise ApiError(400, f"{main}: not a valid YAML file: {first}") from None
-            if not isinstance(meta, dict) or not isinstance(meta.get("image"), str):
-                raise ApiError(400, f"{main}: a ROS map YAML needs an 'image' file name")
-            image = Path(meta["image"]).name
-            if image not in blobs:
-                raise ApiError(
-                    400, f"{main} names the image {meta['image']!r}: upload it with the YAML"
-                )
-            if meta["image"] != image:  # a path elsewhere: use the uploaded file of that name
-                meta["image"] = image
-                (d / main).write_text(yaml.safe_dump(meta), encoding="utf-8")
-            images = [image]
-        for name in images:
-            _check_image(d / name, cell_pixels, lim)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            try:
-                grid = load_map(d / main, cell_pixels=cell_pixels)
-            except GridcoverError as e:
-                raise ApiError(400, str(e).replace(str(d) + "/", "")) from None
-            except Exception as e:  # a corrupt file must not crash the server
-                raise ApiError(400, f"{main}: cannot read the map ({type(e).__name__})") from None
-    _check_cells(grid.height, grid.width, lim)
-    return grid, main
-
-
-def _check_image(path: Path, cell_pixels: int | None, lim: Limits) -> None:
-    """Refuse an image with too many pixels from its header, before decoding it."""
-    from PIL import Image
-
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            with Image.open(path) as im:
-                w, h = im.size
-    except Exception:  # load_map gives the precise message
-        return
-    k = cell_pixels or 1
-    if w * h > lim.max_image_pixels or (w // k) * (h // k) > lim.max_cells:
-        raise ApiError(
-            413,
-            f"{path.name}: {w}x{h} pixels is over the limit "
-            f"({lim.max_cells} cells after coarsening, {lim.max_image_pixels} pixels); "
-            "coarsen it with cell pixels",
-        )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            return load_files(
+                blobs,
+                cell_pixels=cell_pixels,
+                max_pixels=lim.max_image_pixels,
+                max_cells=lim.max_cells,
+            )
+        except MapTooLargeError as e:
+            raise ApiError(413, str(e)) from None
+        except GridcoverError as e:
+            raise ApiError(400, str(e)) from None
