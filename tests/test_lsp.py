@@ -13,7 +13,7 @@ from gridcover import Grid
 from gridcover import knowledge as K
 from gridcover.planners._cidt import cidt_path
 from gridcover.planners._search.scratch import new_scratch
-from test_planner_contract import reference_maps
+from test_planner_contract import reference_cases as reference_maps
 
 
 def state(rows: list[str]) -> tuple[np.ndarray, np.ndarray, int, int, int]:

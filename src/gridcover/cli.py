@@ -446,9 +446,32 @@ def _planner_list(text: str) -> list[str]:
 
 @cli.command()
 @click.option("--verbose", "-v", is_flag=True, help="Also show citations and parameters.")
-def planners(verbose: bool) -> None:
-    """List the registered planners."""
+@click.option(
+    "--markdown", is_flag=True, help="Print the registry as the Markdown table of the docs."
+)
+@click.option(
+    "--check",
+    "check_name",
+    metavar="NAME",
+    help="Run the planner contract on planner NAME (docs/adding-a-planner.md) and report.",
+)
+def planners(verbose: bool, markdown: bool, check_name: str | None) -> None:
+    """List the registered planners (their declarations: goal, sensor, parameters)."""
     from gridcover.planners import PLANNERS
+
+    if markdown:
+        from gridcover.planners.docs import table
+
+        click.echo(table())
+        return
+    if check_name is not None:
+        from gridcover.planners import check_planner
+
+        report = check_planner(check_name, raise_on_failure=False)
+        click.echo(str(report))
+        if not report.ok:
+            sys.exit(1)
+        return
 
     for p in PLANNERS.values():
         mode = "online" if p.online else "offline"

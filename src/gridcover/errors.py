@@ -12,6 +12,7 @@ __all__ = [
     "InvalidStartError",
     "MapFormatError",
     "MapTooLargeError",
+    "PlannerContractError",
     "UnknownPlannerError",
     "UnknownScenarioError",
 ]
@@ -53,3 +54,8 @@ class UnknownScenarioError(GridcoverError, KeyError):
 
 class InvalidParameterError(GridcoverError, ValueError):
     """A planner parameter with an unknown name or a value out of its declared range."""
+
+
+class PlannerContractError(GridcoverError):
+    """A planner that breaks the planner contract (:func:`gridcover.planners.check_planner`);
+    the message lists every failure, one a line, each under its check's code."""
