@@ -10,47 +10,167 @@ import gridcover
 SRC = Path(gridcover.__file__).parent
 PLANNERS = sorted((SRC / "planners").rglob("*.py"))
 
-# which package modules each layer may import (docs/architecture.md)
-ALLOWED = {
+# what each module may import inside gridcover (docs/architecture.md's table): a module is
+# ruled by the longest entry that names it or a package holding it; an allowed name allows
+# that module and everything below it. "*" allows anything (the façade, the CLI).
+RULES: dict[str, set[str]] = {
+    "__init__": {"*"},
+    "__main__": {"cli"},
+    "_jit": set(),
+    "errors": set(),
+    "trace": set(),
     "grid": {"errors"},
     "knowledge": {"grid"},
-    "motion": set(),
-    "trace": set(),
-    "sensors": {"knowledge"},
-    "planners": {"errors", "knowledge", "motion", "sim", "trace", "planners"},
-    "sim": {"knowledge", "motion", "sensors", "trace"},
-    "metrics": {"grid"},
-    "result": {"errors", "grid", "metrics", "trace"},
+    "motion": {"_jit"},
+    "sensors": {"knowledge", "_jit"},
+    "sim": {"knowledge", "motion", "sensors", "trace", "_jit"},
+    "metrics": {"grid", "_jit"},
+    "result": {"errors", "grid", "metrics", "trace", "_jit"},
     "verify": {"grid"},
-}
+    "engine": {"grid", "metrics", "result", "sim"},
+    "planners": {"knowledge", "motion", "sim", "trace", "_jit", "planners._search",
+                 "planners._cidt", "planners._local"},
+    "planners.__init__": {"planners.check", "planners.registry"},
+    "planners._search": {"knowledge", "motion", "_jit", "planners._search"},
+    "planners._cidt": {"knowledge", "motion", "_jit", "planners._search"},
+    "planners.registry": {"errors"},
+    "planners.docs": {"planners.registry"},
+    "planners.check": {"engine", "errors", "generate", "grid", "planners.registry", "result",
+                       "scenarios", "sim", "trace", "verify"},
+    "api": {"engine", "grid", "planners.registry", "result", "sim"},
+    "io": {"errors", "grid", "io"},
+    "scenarios": {"errors", "grid"},
+    "generate": {"errors", "grid", "_jit"},
+    "viz": {"errors", "grid", "metrics", "result", "trace", "viz"},
+    "summary": {"grid", "result", "verify"},
+    "bench": {"bench"},
+    "bench.maps": {"errors", "generate", "grid", "io"},
+    "bench.pictures": set(),
+    "bench.report": {"bench.pictures", "planners.__init__", "planners.registry"},
+    "bench.run": {"__init__", "bench", "errors", "grid", "planners.__init__"},
+    "reproduce": {"__init__", "generate", "planners.__init__", "planners.registry"},
+    "web": {"__init__", "api", "errors", "generate", "grid", "io", "planners.__init__",
+            "planners.registry", "result", "scenarios", "web"},
+    "cli": {"*"},
+}  # fmt: skip
 
 
-def _imports(path: Path) -> set[str]:
-    tree = ast.parse(path.read_text())
+def _name(path: Path) -> str:
+    rel = path.relative_to(SRC).with_suffix("")
+    parts = list(rel.parts)
+    return ".".join(parts[:-1] + ([] if parts[-1] == "__init__" else [parts[-1]])) or "__init__"
+
+
+def _modules() -> dict[str, Path]:
+    return {_name(f): f for f in sorted(SRC.rglob("*.py"))}
+
+
+def _targets(path: Path, known: set[str]) -> set[str]:
+    """The gridcover modules ``path`` imports, at any level (a function-level import is a
+    dependency too); a package's own ``__init__`` is named by the package."""
     out = set()
-    for node in ast.walk(tree):
-        if (
-            isinstance(node, ast.ImportFrom)
-            and node.module
-            and node.module.startswith("gridcover.")
-        ):
-            out.add(node.module.split(".")[1])
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            if node.module == "gridcover":
+                for a in node.names:
+                    out.add(a.name if a.name in known else "__init__")
+            elif node.module.startswith("gridcover."):
+                base = node.module[len("gridcover.") :]
+                for a in node.names:
+                    sub = f"{base}.{a.name}"
+                    out.add(sub if sub in known else base)
         elif isinstance(node, ast.Import):
-            out |= {a.name.split(".")[1] for a in node.names if a.name.startswith("gridcover.")}
+            for a in node.names:
+                if a.name == "gridcover":
+                    out.add("__init__")
+                elif a.name.startswith("gridcover."):
+                    out.add(a.name[len("gridcover.") :])
     return out
 
 
+def _graph() -> dict[str, set[str]]:
+    mods = _modules()
+    known = set(mods)
+    return {m: _targets(f, known) - {m} for m, f in mods.items()}
+
+
+def _rule(module: str, is_package: bool) -> set[str]:
+    if is_package and f"{module}.__init__" in RULES:
+        return RULES[f"{module}.__init__"]
+    parts = module.split(".")
+    for k in range(len(parts), 0, -1):
+        key = ".".join(parts[:k])
+        if key in RULES:
+            return RULES[key]
+    raise AssertionError(f"no rule in RULES (docs/architecture.md) for module {module}")
+
+
+def _allowed(target: str, allowed: set[str]) -> bool:
+    if "*" in allowed:
+        return True
+    if target == "planners":
+        target = "planners.__init__"
+    return any(target == a or target.startswith(a + ".") for a in allowed)
+
+
 def test_imports_point_one_way():
-    for layer, allowed in ALLOWED.items():
-        files = (
-            [SRC / f"{layer}.py"]
-            if (SRC / f"{layer}.py").exists()
-            else sorted((SRC / layer).glob("*.py"))
-        )
-        assert files, layer
-        for f in files:
-            extra = _imports(f) - allowed - {layer, "_jit"}
-            assert not extra, f"{f.relative_to(SRC)} imports {extra}"
+    """Every module imports only what its row of docs/architecture.md allows."""
+    mods = _modules()
+    for module, targets in _graph().items():
+        rule = _rule(module, mods[module].name == "__init__.py")
+        bad = {t for t in targets if not _allowed(t, rule | {"_jit"})}
+        assert not bad, f"{mods[module].relative_to(SRC)} imports {sorted(bad)}"
+
+
+def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """A cycle of ``graph`` (``a -> b -> ... -> a``), or None."""
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(m: str) -> list[str] | None:
+        state[m] = 1
+        stack.append(m)
+        for t in sorted(graph.get(m, ())):
+            if state.get(t) == 1:
+                return [*stack[stack.index(t) :], t]
+            if t in graph and not state.get(t):
+                found = visit(t)
+                if found:
+                    return found
+        stack.pop()
+        state[m] = 2
+        return None
+
+    for m in sorted(graph):
+        if not state.get(m):
+            found = visit(m)
+            if found:
+                return found
+    return None
+
+
+def test_no_import_circles():
+    """The import graph (module and function-level imports) has no cycle."""
+    cycle = _cycle(_graph())
+    assert cycle is None, "import circle: " + " -> ".join(cycle or [])
+
+
+def test_the_checks_catch_a_circle_and_a_wrong_import():
+    assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert _cycle({"a": {"b"}, "b": {"c"}, "c": set()}) is None
+    assert not _allowed("result", _rule("sim", False))  # the old sim -> result import
+    assert not _allowed("api", _rule("planners.check", False))
+    assert _allowed("planners._search.point", _rule("planners.tracc", False))
+    assert not _allowed("sensors", _rule("planners.tracc", False))  # only sim senses
+
+
+def test_the_rules_name_real_modules():
+    mods = set(_modules())
+    for key, allowed in RULES.items():
+        assert key.removesuffix(".__init__") in mods or key == "__init__", key
+        for a in allowed - {"*"}:
+            a = a.removesuffix(".__init__")
+            assert a in mods or a == "__init__", (key, a)
 
 
 def test_planners_never_read_the_truth():
