@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 from gridcover import sim
 from gridcover.planners._search.nearest import nearest_path
 from gridcover.planners._search.scratch import new_scratch
-from gridcover.trace import RUN_FULL, RUN_OK, STEP_DETOUR, STEP_FLOW
+from gridcover.trace import RUN_OK, STEP_DETOUR, STEP_FLOW
 
 
 class State(NamedTuple):
@@ -32,23 +32,20 @@ def init(h: int, w: int, start: int, params: dict[str, Any]) -> State:
     return State(*new_scratch(h * w), np.zeros(2, np.int64), next(_RUNS) % 2)
 
 
-def _resume(truth: Any, agent: sim.Agent, s: State, fault: str) -> tuple[int, sim.Agent, State]:
+def _resume(truth: Any, agent: sim.Agent, s: State, fault: str) -> tuple[int, State]:
     s.calls[0] += 1
     while True:
         if sim.walking(agent):
             code = sim.walk(agent, truth, s.queue, -1)
-            if code == RUN_FULL:
-                agent = sim.grow(agent)
-                continue
             if code != RUN_OK:
-                return code, agent, s
+                return code, s
             continue
         if fault == "gives-up" and sim.moves_done(agent) >= 3:
-            return RUN_OK, agent, s
+            return RUN_OK, s
         cur = sim.here(agent)
         goal, m = nearest_path(agent.know, None, agent.h, agent.w, cur, s.lab, s.queue, s.ctr)
         if goal < 0:
-            return RUN_OK, agent, s
+            return RUN_OK, s
         if fault == "teleport" and m > 3:  # jumps over the first cells of its plan
             n = int(agent.ctl[0])
             agent.path[n] = s.queue[1]

@@ -10,9 +10,9 @@ from gridcover import sim
 from gridcover.trace import RUN_OK
 
 
-def _peek(truth: Any, agent: sim.Agent, s: State) -> tuple[int, sim.Agent, State]:
+def _peek(truth: Any, agent: sim.Agent, s: State) -> tuple[int, State]:
     if truth[0] == 255:  # looks at the map
-        return RUN_OK, agent, s
+        return RUN_OK, s
     return GOOD.resume(truth, agent, s)
 
 

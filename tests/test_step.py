@@ -130,6 +130,23 @@ def test_every_planner_pauses_before_each_move_and_resumes_exactly(planner, case
     assert asked == plain.path[1:].tolist()
 
 
+@pytest.mark.parametrize("planner", list(PLANNERS))
+def test_every_planner_resumes_after_the_trace_grows(planner):
+    """With trace buffers of 16 cells the run returns to the driver to grow them a dozen
+    times, and is the same run."""
+    import dataclasses
+
+    grid = G.rooms(30, 34, 4)
+    spec = get_planner(planner)
+    kernel = spec.load()
+    tiny = dataclasses.replace(kernel, capacity=lambda h, w, s: 1)
+    truth = _truth(grid.cells)
+    params = spec.resolve_params({})
+    plain = drive(kernel, truth, 30, 34, 0, params, -1)
+    small = drive(tiny, truth, 30, 34, 0, params, -1)
+    assert np.array_equal(small.path, plain.path) and np.array_equal(small.kinds, plain.kinds)
+
+
 def test_a_refused_move_stops_the_run_there():
     grid = G.rooms(20, 20, 1)
     kernel = get_planner("bsa").load()

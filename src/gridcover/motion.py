@@ -24,12 +24,15 @@ __all__ = [
     "EAST",
     "NORTH",
     "SOUTH",
+    "TIE_DC",
+    "TIE_DR",
     "TIE_ORDER",
     "WEST",
     "heading_of",
     "is_step",
     "neighbour",
     "neighbour4",
+    "neighbour_rc",
     "offset",
 ]
 
@@ -42,6 +45,9 @@ DR = (0, 1, 0, -1)
 DC = (1, 0, -1, 0)
 #: The tie-break order up, left, right, down, as headings.
 TIE_ORDER = (NORTH, WEST, EAST, SOUTH)
+#: Row and column step of each neighbour in the tie-break order.
+TIE_DR = (-1, 0, 0, 1)
+TIE_DC = (0, -1, 1, 0)
 
 
 @jit_noalloc
@@ -55,6 +61,19 @@ def neighbour4(h: int, w: int, i: int, k: int) -> int:
     if k == 2:
         return i + 1 if i % w != w - 1 else -1
     return i + w if i + w < h * w else -1
+
+
+@jit_noalloc
+def neighbour_rc(h: int, w: int, i: int, r: int, c: int, k: int) -> int:
+    """:func:`neighbour4` of cell ``i`` at row ``r``, column ``c`` (known to the caller, which
+    saves the division): the ``k``-th 4-neighbour in the tie-break order, or -1."""
+    if k == 0:
+        return i - w if r > 0 else -1
+    if k == 1:
+        return i - 1 if c > 0 else -1
+    if k == 2:
+        return i + 1 if c < w - 1 else -1
+    return i + w if r < h - 1 else -1
 
 
 @jit_noalloc

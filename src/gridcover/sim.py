@@ -19,12 +19,12 @@ Three layers, from the inside out:
 :data:`~gridcover.trace.RUN_OK`, the kernel returns at once with its state saved (in the
 agent and in its own state arrays), and calling ``resume`` again carries on exactly where it
 stopped, asking for the same move again. The simulator uses this for two things: to grow the
-trace buffers (:data:`~gridcover.trace.RUN_FULL`, inside the kernels) and to hand each move to
-the outside before it happens (:data:`~gridcover.trace.RUN_PAUSE`, when the agent is made
-with ``pause=True``): the run stops before the move, :func:`wanted` tells which cell it wants,
-and after :func:`grant` the next ``resume`` makes the move and senses. That is the
-handshake a mission on a real robot needs (drive there, read the sensor, go on); the tests
-pause every planner before every move and check the path is the same as without pauses.
+trace buffers (:data:`~gridcover.trace.RUN_FULL`: :func:`drive` grows them and resumes) and
+to hand each move to the outside before it happens (:data:`~gridcover.trace.RUN_PAUSE`, when
+the agent is made with ``pause=True``): the run stops before the move, :func:`wanted` tells
+which cell it wants, and after :func:`grant` the next ``resume`` makes the move and senses.
+That is the handshake a mission on a real robot needs (drive there, read the sensor, go on);
+the tests pause every planner before every move and check the path is the same as without.
 """
 
 from __future__ import annotations
@@ -240,8 +240,7 @@ def walk(ag: Agent, truth: NDArray[np.uint8], plan: NDArray[np.int32], steps: in
 
     Returns :data:`~gridcover.trace.RUN_OK` when the walk ended or took its ``steps``
     (:func:`walking` tells which), or the code a step stopped with — the walk then stays
-    pending, and the next call goes on from there (after :func:`grow`, for
-    :data:`~gridcover.trace.RUN_FULL`).
+    pending, and the next call goes on from there.
     """
     ctl = ag.ctl
     m = ctl[_PLAN_LEN]
@@ -290,10 +289,12 @@ class Kernel:
 
     * ``init(h, w, start, params) -> state`` — the planner's own state (a named tuple of
       arrays and numbers; ``start`` a flat index, ``params`` resolved against its spec);
-    * ``resume(truth, agent, state) -> (code, agent, state)`` — compiled; runs until the
-      planner is done (:data:`~gridcover.trace.RUN_OK`) or the simulator stops it (budget,
-      an illegal move, a pause); resumable (see the module's *Pausing*). ``truth`` may only
-      be handed on to :func:`step` and :func:`walk`;
+    * ``resume(truth, agent, state) -> (code, state)`` — compiled; runs until the planner is
+      done (:data:`~gridcover.trace.RUN_OK`) or a step or walk it makes returns another
+      code (a spent budget, an illegal move, a full trace, a pause), which it returns at
+      once; resumable (see the module's *Pausing*). ``truth`` may only be handed on to
+      :func:`step` and :func:`walk`. The agent belongs to the simulator: the kernel reads
+      it and moves it, never replaces it;
     * ``capacity(h, w, state) -> int`` — the trace buffers' first size (they grow as needed);
     * ``progress(agent, state) -> (phase, done, total)`` — read from another thread while the
       kernel runs, for progress bars;
@@ -302,7 +303,7 @@ class Kernel:
     """
 
     init: Callable[[int, int, int, dict[str, Any]], Any]
-    resume: Callable[..., tuple[int, Agent, Any]]
+    resume: Callable[..., tuple[int, Any]]
     capacity: Callable[[int, int, Any], int]
     progress: Callable[[Agent, Any], tuple[str, int, int | None]]
     stats: Callable[[Any], dict[str, Any]]
@@ -336,16 +337,17 @@ def drive(
     state = kernel.init(h, w, start, params)
     ag = new_agent(h, w, budget, kernel.capacity(h, w, state), pause=on_pause is not None)
     begin(ag, truth, start)
-    first = ag
+    first = ag  # what the progress reports read: the control slots are shared by all copies
 
     def report() -> None:
         if progress is not None:
             progress(*kernel.progress(first, state))
 
     while True:
-        status, ag, state = run_kernel(
-            kernel.resume, (truth, ag, state), report if progress else None
-        )
+        status, state = run_kernel(kernel.resume, (truth, ag, state), report if progress else None)
+        if status == RUN_FULL:  # the trace buffers are full: grow them and go on
+            ag = grow(ag)
+            continue
         if status == RUN_PAUSE and on_pause is not None and on_pause(ag):
             grant(ag)
             continue

@@ -25,8 +25,8 @@ from gridcover.motion import EAST, NORTH, SOUTH, WEST, heading_of, neighbour
 from gridcover.planners._cidt import cidt_path
 from gridcover.planners._search.nearest import nearest_path
 from gridcover.planners._search.scratch import new_scratch
-from gridcover.sim import Agent, Kernel, grow, here, moves_done, plan_walk, step, walk, walking
-from gridcover.trace import RUN_FULL, RUN_OK, STEP_DETOUR, STEP_FLOW
+from gridcover.sim import Agent, Kernel, here, moves_done, plan_walk, step, walk, walking
+from gridcover.trace import RUN_OK, STEP_DETOUR, STEP_FLOW
 
 __all__ = [
     "LINK_CIDT",
@@ -99,7 +99,7 @@ def _rule(
 
 
 @jit
-def _resume(truth: NDArray[np.uint8], ag: Agent, s: LocalState) -> tuple[int, Agent, LocalState]:
+def _resume(truth: NDArray[np.uint8], ag: Agent, s: LocalState) -> tuple[int, LocalState]:
     h = ag.h
     w = ag.w
     know = ag.know
@@ -111,9 +111,6 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: LocalState) -> tuple[int, Ag
     while True:
         if walking(ag):  # a trip to an open cell
             status = walk(ag, truth, queue, -1)
-            if status == RUN_FULL:
-                ag = grow(ag)
-                continue
             if status != RUN_OK:
                 break
             if s.rule == RULE_SPIRAL_LEFT:  # a new spiral starts along the trip's last move
@@ -126,9 +123,6 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: LocalState) -> tuple[int, Ag
         nxt, turned = _rule(s.rule, know, visited, h, w, cur, heading)
         if nxt >= 0:
             r = step(ag, truth, nxt, STEP_FLOW)
-            if r == -RUN_FULL:
-                ag = grow(ag)
-                continue
             if r < 0:
                 status = -r
                 break
@@ -147,7 +141,7 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: LocalState) -> tuple[int, Ag
             break
         plan_walk(ag, m, STEP_DETOUR, -1, False)
     s.ctl[0] = heading
-    return status, ag, s
+    return status, s
 
 
 def local_kernel(

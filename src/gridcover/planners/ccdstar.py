@@ -57,11 +57,11 @@ from numpy.typing import NDArray
 
 from gridcover import knowledge as K
 from gridcover._jit import jit, jit_noalloc
-from gridcover.motion import neighbour4
+from gridcover.motion import neighbour4, neighbour_rc
 from gridcover.planners._search.nearest import nearest_path
 from gridcover.planners._search.scratch import new_scratch
-from gridcover.sim import Agent, Kernel, grow, here, moves_done, plan_walk, step, walk, walking
-from gridcover.trace import RUN_FULL, RUN_OK, STEP_DETOUR, STEP_FLOW
+from gridcover.sim import Agent, Kernel, here, moves_done, plan_walk, step, walk, walking
+from gridcover.trace import RUN_OK, STEP_DETOUR, STEP_FLOW
 
 __all__ = ["KERNEL", "UNIT", "Transform", "alpha_units", "transform_after"]
 
@@ -193,113 +193,84 @@ def _cost(t: Transform, i: int) -> int:
 
 
 @jit_noalloc
-def _rhs(t: Transform, u: int) -> int:
-    if t.blk[u]:
-        return _INF
-    if u == t.goal:
-        return _cost(t, u)
+def _min_g(t: Transform, u: int) -> int:
+    """The smallest ``g`` among ``u``'s 4-neighbours (``_INF`` if none is finite)."""
     g = t.g
     w = t.w
     r = u // w
     c = u - r * w
     m = _INF
-    if r > 0 and g[u - w] < m:
-        m = g[u - w]
-    if c > 0 and g[u - 1] < m:
-        m = g[u - 1]
-    if c < w - 1 and g[u + 1] < m:
-        m = g[u + 1]
-    if r < t.h - 1 and g[u + w] < m:
-        m = g[u + w]
-    if m >= _INF:
+    for k in range(4):
+        n = neighbour_rc(t.h, w, u, r, c, k)
+        if n >= 0 and g[n] < m:
+            m = g[n]
+    return int(m)
+
+
+@jit_noalloc
+def _rhs(t: Transform, u: int) -> int:
+    if t.blk[u]:
         return _INF
-    return m + _cost(t, u)
+    if u == t.goal:
+        return _cost(t, u)
+    m = _min_g(t, u)
+    return _INF if m >= _INF else m + _cost(t, u)
+
+
+@jit_noalloc
+def _queue(t: Transform, u: int) -> None:
+    """Queue ``u`` if it is inconsistent (``g != rhs``), else take it off the queue."""
+    if t.g[u] != t.rhs[u]:
+        _heap_set(t.hk, t.hv, t.pos, t.hs, u, min(t.g[u], t.rhs[u]))
+    else:
+        _heap_drop(t.hk, t.hv, t.pos, t.hs, u)
 
 
 @jit_noalloc
 def _touch(t: Transform, u: int) -> None:
-    """Recompute ``rhs[u]``; queue ``u`` if it is inconsistent, else take it off the queue."""
-    v = _rhs(t, u)
-    t.rhs[u] = v
-    if t.g[u] != v:
-        _heap_set(t.hk, t.hv, t.pos, t.hs, u, min(t.g[u], v))
-    else:
-        _heap_drop(t.hk, t.hv, t.pos, t.hs, u)
+    """Recompute ``rhs[u]`` and queue ``u`` as it stands."""
+    t.rhs[u] = _rhs(t, u)
+    _queue(t, u)
 
 
 @jit_noalloc
 def _process(t: Transform) -> None:
     """Take the queue's first cell and make it consistent: a LOWER settles it and offers its
     neighbours the new value; a RAISE invalidates it, and the neighbours whose ``rhs`` came
-    through it look for another way.
-
-    The cost, ``rhs`` and queue updates are written out here rather than calling
-    :func:`_cost`, :func:`_rhs` and :func:`_touch`: with the calls this loop ran 1.4× slower
-    (random512-35-0: 3.0 s against 2.1 s, measured 2026-12-14; numba did not inline them)."""
+    through it look for another way."""
     g = t.g
     rhs = t.rhs
-    od = t.od
-    blk = t.blk
-    hk = t.hk
-    hv = t.hv
-    pos = t.pos
-    hs = t.hs
-    h = t.h
+    u = t.hv[0]
+    _heap_drop(t.hk, t.hv, t.pos, t.hs, u)
     w = t.w
-    goal = t.goal
-    a = t.a
-    radius = t.radius
-    u = hv[0]
-    _heap_drop(hk, hv, pos, hs, u)
+    r = u // w
+    c = u - r * w
     if g[u] > rhs[u]:
         gu = rhs[u]
         g[u] = gu
-        for k in range(4):  # the neighbours' rhs can only fall (written out: a hot loop)
-            n = neighbour4(h, w, u, k)
-            if n < 0:
+        for k in range(4):  # the neighbours' rhs can only fall
+            n = neighbour_rc(t.h, w, u, r, c, k)
+            if n < 0 or t.blk[n] or n == t.goal:
                 continue
-            if blk[n] or n == goal:
-                continue
-            d = radius + 1 - od[n]
-            v = gu + (UNIT + a * d if d > 0 else UNIT)
+            v = gu + _cost(t, n)
             if v < rhs[n]:
                 rhs[n] = v
-                if g[n] != v:
-                    _heap_set(hk, hv, pos, hs, n, min(g[n], v))
-                else:
-                    _heap_drop(hk, hv, pos, hs, n)
+                _queue(t, n)
         return
     old = g[u]
     g[u] = _INF
     if rhs[u] < _INF:  # rhs[u] does not depend on g[u]
-        _heap_set(hk, hv, pos, hs, u, rhs[u])
+        _heap_set(t.hk, t.hv, t.pos, t.hs, u, rhs[u])
     for k in range(4):
-        n = neighbour4(h, w, u, k)
-        if n < 0:
+        n = neighbour_rc(t.h, w, u, r, c, k)
+        if n < 0 or t.blk[n] or n == t.goal:
             continue
-        if blk[n] or n == goal:
-            continue
-        d = radius + 1 - od[n]
-        cn = UNIT + a * d if d > 0 else UNIT
+        cn = _cost(t, n)
         if rhs[n] != old + cn:
             continue  # its best way did not come through u
-        nr = n // w
-        nc = n - nr * w
-        m = _INF
-        if nr > 0 and g[n - w] < m:
-            m = g[n - w]
-        if nc > 0 and g[n - 1] < m:
-            m = g[n - 1]
-        if nc < w - 1 and g[n + 1] < m:
-            m = g[n + 1]
-        if nr < h - 1 and g[n + w] < m:
-            m = g[n + w]
-        v = _INF if m >= _INF else m + cn
-        rhs[n] = v
-        if g[n] != v:
-            _heap_set(hk, hv, pos, hs, n, min(g[n], v))
-        else:
-            _heap_drop(hk, hv, pos, hs, n)
+        m = _min_g(t, n)
+        rhs[n] = _INF if m >= _INF else m + cn
+        _queue(t, n)
 
 
 @jit_noalloc
@@ -480,7 +451,7 @@ class CcdState(NamedTuple):
 
 
 @jit
-def _resume(truth: NDArray[np.uint8], ag: Agent, s: CcdState) -> tuple[int, Agent, CcdState]:
+def _resume(truth: NDArray[np.uint8], ag: Agent, s: CcdState) -> tuple[int, CcdState]:
     t = s.t
     know = ag.know
     visited = ag.visited
@@ -494,9 +465,6 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: CcdState) -> tuple[int, Agen
     while True:
         if walking(ag):  # a trip to the nearest unvisited cell
             status = walk(ag, truth, queue, -1)
-            if status == RUN_FULL:
-                ag = grow(ag)
-                continue
             for q in range(s.ctl[1], ag.ctl[0]):  # what the trip sensed goes into the transform
                 _absorb(know, t, s.dctr, ag.path[q])
             if status != RUN_OK:
@@ -511,9 +479,6 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: CcdState) -> tuple[int, Agen
         nxt = _climb(know, visited, t.g, h, w, cur)
         if nxt >= 0:
             r = step(ag, truth, nxt, STEP_FLOW)
-            if r == -RUN_FULL:
-                ag = grow(ag)
-                continue
             if r < 0:
                 status = -r
                 break
@@ -525,7 +490,7 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: CcdState) -> tuple[int, Agen
             break
         s.ctl[1] = ag.ctl[0]
         plan_walk(ag, m, STEP_DETOUR, -1, False)
-    return status, ag, s
+    return status, s
 
 
 def _init(h: int, w: int, start: int, params: dict[str, Any]) -> CcdState:

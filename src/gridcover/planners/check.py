@@ -145,10 +145,10 @@ def check_planner(
     kernel = _check_spec(spec, report)
     if kernel is not None:
         _check_truth(spec, kernel, report)
-        values = spec.resolve_params({})
+        subject = _Subject(spec, kernel, spec.resolve_params({}), report)
         for case in reference_maps() if maps is None else maps:
             report.maps.append(case[0])
-            _check_map(spec, kernel, values, case, report)
+            _check_map(subject, case)
     if report.failures and raise_on_failure:
         raise PlannerContractError(str(report))
     return report
@@ -229,112 +229,85 @@ def _check_truth(spec: PlannerSpec, kernel: Kernel, report: CheckReport) -> None
             _fail(report, "truth", "-", f"{Path(str(getattr(mod, '__file__', ''))).name} {where}")
 
 
-def _run(
-    spec: PlannerSpec,
-    kernel: Kernel,
-    values: dict[str, Any],
-    grid: Grid,
-    start: Cell,
-    report: CheckReport,
-    budget: int | None = None,
-    on_pause: Any = None,
-) -> CoverageResult:
-    report.runs += 1
-    return simulate(kernel, spec.name, grid, start, values, budget, on_pause=on_pause)
+@dataclass
+class _Subject:
+    """The planner under check: its declaration, kernel and default parameters."""
+
+    spec: PlannerSpec
+    kernel: Kernel
+    values: dict[str, Any]
+    report: CheckReport
+
+    def run(self, case: MapCase, budget: int | None = None, on_pause: Any = None) -> CoverageResult:
+        self.report.runs += 1
+        _, grid, start = case
+        return simulate(
+            self.kernel, self.spec.name, grid, start, self.values, budget, on_pause=on_pause
+        )
+
+    def fail(self, check: str, case: MapCase, message: str) -> None:
+        _fail(self.report, check, case[0], message)
 
 
-def _check_map(
-    spec: PlannerSpec,
-    kernel: Kernel,
-    values: dict[str, Any],
-    case: MapCase,
-    report: CheckReport,
-) -> None:
-    name, grid, start = case
+def _check_map(subject: _Subject, case: MapCase) -> None:
+    _, grid, start = case
+    spec = subject.spec
     try:
-        r = _run(spec, kernel, values, grid, start, report)
+        r = subject.run(case)
     except Exception as e:  # the planner's failure, reported, not raised
-        _fail(report, "runs", name, f"raised {e!r}")
+        subject.fail("runs", case, f"raised {e!r}")
         return
     v = verify(grid, r, require_complete=spec.complete)
     if not v.ok:
-        _fail(report, "verifier", name, "; ".join(v.reasons[:3]))
+        subject.fail("verifier", case, "; ".join(v.reasons[:3]))
     coverage = r.metrics["coverage"]
     expect = "complete" if coverage >= 1.0 else "incomplete"
     if r.status != expect:
-        _fail(report, "status", name, f"status {r.status!r} with coverage {coverage:.2%}")
+        subject.fail("status", case, f"status {r.status!r} with coverage {coverage:.2%}")
     elif spec.complete and r.status != "complete":
-        _fail(report, "status", name, f"declared complete, but {r.status}")
+        subject.fail("status", case, f"declared complete, but {r.status}")
     if spec.goal == "visit" and spec.complete and r.metrics["visit_coverage"] < 1.0:
-        _fail(
-            report,
-            "visit",
-            name,
-            f"a complete visit planner stood on {r.metrics['visit_coverage']:.2%} of the cells",
-        )
+        share = r.metrics["visit_coverage"]
+        subject.fail("visit", case, f"a complete visit planner stood on {share:.2%} of the cells")
     if tuple(int(x) for x in r.path[0]) != tuple(start) or int(r.step_kinds[0]) != STEP_START:
-        _fail(report, "start", name, f"the path begins at {tuple(r.path[0])}, not {start}")
-    again = _run(spec, kernel, values, grid, start, report)
+        subject.fail("start", case, f"the path begins at {tuple(r.path[0])}, not {start}")
+    again = subject.run(case)
     if not (np.array_equal(r.path, again.path) and np.array_equal(r.step_kinds, again.step_kinds)):
-        _fail(report, "deterministic", name, "a second run took another path")
-    _check_budget(spec, kernel, values, case, r, report)
-    _check_pause(spec, kernel, values, case, r, report)
+        subject.fail("deterministic", case, "a second run took another path")
+    _check_budget(subject, case, r)
+    _check_pause(subject, case, r)
 
 
-def _check_budget(
-    spec: PlannerSpec,
-    kernel: Kernel,
-    values: dict[str, Any],
-    case: MapCase,
-    full: CoverageResult,
-    report: CheckReport,
-) -> None:
-    name, grid, start = case
+def _check_budget(subject: _Subject, case: MapCase, full: CoverageResult) -> None:
     moves = int(full.metrics["moves"])
     for budget in sorted(b for b in {0, 1, moves // 2, moves - 1} if 0 <= b < moves):
-        r = _run(spec, kernel, values, grid, start, report, budget=budget)
+        r = subject.run(case, budget=budget)
         if r.status != "budget_exhausted" or r.metrics["moves"] != budget:
-            _fail(
-                report,
-                "budget",
-                name,
-                f"budget {budget}: {r.status} after {r.metrics['moves']} moves",
-            )
+            done = r.metrics["moves"]
+            subject.fail("budget", case, f"budget {budget}: {r.status} after {done} moves")
         elif not np.array_equal(r.path, full.path[: budget + 1]):
-            _fail(report, "budget", name, f"budget {budget}: not a prefix of the full run")
-    r = _run(spec, kernel, values, grid, start, report, budget=moves)
+            subject.fail("budget", case, f"budget {budget}: not a prefix of the full run")
+    r = subject.run(case, budget=moves)
     if r.status != full.status:
-        _fail(report, "budget", name, f"budget = its moves ({moves}): {r.status}")
+        subject.fail("budget", case, f"budget = its moves ({moves}): {r.status}")
 
 
-def _check_pause(
-    spec: PlannerSpec,
-    kernel: Kernel,
-    values: dict[str, Any],
-    case: MapCase,
-    full: CoverageResult,
-    report: CheckReport,
-) -> None:
-    name, grid, start = case
+def _check_pause(subject: _Subject, case: MapCase, full: CoverageResult) -> None:
     asked: list[int] = []
+    moves = len(full.path) - 1
 
     def on_pause(ag: Agent) -> bool:
         asked.append(wanted(ag))
-        return len(asked) <= len(full.path) + 16  # a runaway kernel is stopped, not waited on
+        return len(asked) <= moves + 16  # a runaway kernel is stopped, not waited on
 
     try:
-        r = _run(spec, kernel, values, grid, start, report, on_pause=on_pause)
+        r = subject.run(case, on_pause=on_pause)
     except ValueError:  # stopped by the guard above: it kept asking
-        _fail(
-            report,
-            "pause",
-            name,
-            f"asked for {len(asked)} moves; the run makes {len(full.path) - 1}",
-        )
+        subject.fail("pause", case, f"asked for {len(asked)} moves; the run makes {moves}")
         return
-    w = grid.width
-    moves = (full.path[1:, 0] * w + full.path[1:, 1]).tolist()
+    w = case[1].width
+    cells = (full.path[1:, 0] * w + full.path[1:, 1]).tolist()
     if not np.array_equal(r.path, full.path):
-        _fail(report, "pause", name, "paused before every move, it took another path")
-    elif asked != moves:
-        _fail(report, "pause", name, f"asked {len(asked)} times for {len(moves)} moves")
+        subject.fail("pause", case, "paused before every move, it took another path")
+    elif asked != cells:
+        subject.fail("pause", case, f"asked {len(asked)} times for {moves} moves")

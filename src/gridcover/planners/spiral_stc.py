@@ -97,8 +97,8 @@ from gridcover._jit import jit, jit_noalloc
 from gridcover.motion import DC, DR
 from gridcover.planners._search.nearest import nearest_path
 from gridcover.planners._search.scratch import new_scratch
-from gridcover.sim import Agent, Kernel, grow, here, moves_done, plan_walk, walk, walking
-from gridcover.trace import RUN_FULL, RUN_OK, STEP_DETOUR, STEP_FLOW, STEP_SWEEP
+from gridcover.sim import Agent, Kernel, here, moves_done, plan_walk, walk, walking
+from gridcover.trace import RUN_OK, STEP_DETOUR, STEP_FLOW, STEP_SWEEP
 
 __all__ = ["KERNEL", "KERNEL_FULL", "StcState"]
 
@@ -212,8 +212,20 @@ class StcState(NamedTuple):
     full: bool
 
 
+@jit_noalloc
+def _push(s: StcState, sp: int, y: int, d: int) -> int:
+    """Mega-cell ``y``, entered along direction ``d``, joins the tree as the child of the top
+    of the stack (whose scan moves on); returns the new stack height."""
+    s.mstate[y] = _TREE
+    s.stk_k[sp - 1] += 1
+    s.stk_m[sp] = y
+    s.stk_p[sp] = (d + 2) % 4
+    s.stk_k[sp] = 0
+    return sp + 1
+
+
 @jit
-def _resume(truth: NDArray[np.uint8], ag: Agent, s: StcState) -> tuple[int, Agent, StcState]:
+def _resume(truth: NDArray[np.uint8], ag: Agent, s: StcState) -> tuple[int, StcState]:
     h = ag.h
     w = ag.w
     know = ag.know
@@ -247,9 +259,6 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: StcState) -> tuple[int, Agen
     while True:
         if walking(ag):
             status = walk(ag, truth, queue, -1)
-            if status == RUN_FULL:
-                ag = grow(ag)
-                continue
             if status != RUN_OK:
                 break
             continue
@@ -294,12 +303,7 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: StcState) -> tuple[int, Agen
         elif phase == _PHASE_PROBE:
             st = _status(know, py, w2, w, r0, c0)
             if st == _M_STATUS_FREE:
-                mstate[py] = _TREE
-                stk_k[sp - 1] += 1
-                stk_m[sp] = py
-                stk_p[sp] = (pd + 2) % 4
-                stk_k[sp] = 0
-                sp += 1
+                sp = _push(s, sp, py, pd)
                 phase = _PHASE_SCAN
                 continue
             kind = STEP_DETOUR
@@ -352,12 +356,7 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: StcState) -> tuple[int, Agen
                     queue[0] = _sub(y, (d + 1) % 4, w2, w, r0, c0)  # sensed free from e
                     m = 1
                     if st == _M_STATUS_FREE:
-                        mstate[y] = _TREE
-                        stk_k[sp - 1] += 1
-                        stk_m[sp] = y
-                        stk_p[sp] = (d + 2) % 4
-                        stk_k[sp] = 0
-                        sp += 1
+                        sp = _push(s, sp, y, d)
                     else:
                         phase = _PHASE_PROBE
                         py = y
@@ -392,7 +391,7 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: StcState) -> tuple[int, Agen
     ctl[5] = pd
     ctl[6] = pe
     ctl[7] = root
-    return status, ag, s
+    return status, s
 
 
 def _init(full: bool) -> Any:

@@ -79,7 +79,6 @@ from gridcover.planners._search.scratch import mark_unreachable, new_scratch
 from gridcover.sim import (
     Agent,
     Kernel,
-    grow,
     here,
     moves_done,
     new_agent,
@@ -89,7 +88,7 @@ from gridcover.sim import (
     walk,
     walking,
 )
-from gridcover.trace import RUN_FULL, RUN_OK, STEP_DETOUR, STEP_FLOW, STEP_SWEEP
+from gridcover.trace import RUN_OK, STEP_DETOUR, STEP_FLOW, STEP_SWEEP
 
 __all__ = ["KERNEL", "TraccState", "flow_layout", "flow_path", "precompile", "warm"]
 
@@ -404,7 +403,7 @@ def _index_unknown_around(
 
 
 @jit
-def _resume(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[int, Agent, TraccState]:
+def _resume(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[int, TraccState]:
     while True:
         phase = s.st[_PHASE]
         if phase == 0:
@@ -414,11 +413,9 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[int, Ag
         elif phase == 1:
             status, s = _sweep_nearest(truth, ag, s)
         else:
-            return RUN_OK, ag, s
-        if status == RUN_FULL:
-            ag = grow(ag)
-        elif status != RUN_OK:
-            return status, ag, s
+            return RUN_OK, s
+        if status != RUN_OK:
+            return status, s
 
 
 def _init(h: int, w: int, start: int, params: dict[str, Any]) -> TraccState:

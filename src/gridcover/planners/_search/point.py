@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gridcover._jit import jit_noalloc
+from gridcover.motion import TIE_DC, TIE_DR, neighbour_rc
 from gridcover.planners._search.scratch import new_base, passable, walk_down
 
 __all__ = ["bfs_path", "short_cases", "shortest_path"]
@@ -52,50 +53,20 @@ def bfs_path(
         v = lab[i] + 1
         r = i // w
         c = i - r * w
-        if r > 0:
-            j = i - w
-            if lab[j] < base:
-                if j == src:
-                    lab[j] = v
-                    found = True
-                    break
-                if passable(know, j):
-                    lab[j] = v
-                    queue[tail] = j
-                    tail += 1
-        if c > 0:
-            j = i - 1
-            if lab[j] < base:
-                if j == src:
-                    lab[j] = v
-                    found = True
-                    break
-                if passable(know, j):
-                    lab[j] = v
-                    queue[tail] = j
-                    tail += 1
-        if c < w - 1:
-            j = i + 1
-            if lab[j] < base:
-                if j == src:
-                    lab[j] = v
-                    found = True
-                    break
-                if passable(know, j):
-                    lab[j] = v
-                    queue[tail] = j
-                    tail += 1
-        if r < h - 1:
-            j = i + w
-            if lab[j] < base:
-                if j == src:
-                    lab[j] = v
-                    found = True
-                    break
-                if passable(know, j):
-                    lab[j] = v
-                    queue[tail] = j
-                    tail += 1
+        for k in range(4):
+            j = neighbour_rc(h, w, i, r, c, k)
+            if j < 0 or lab[j] >= base:
+                continue
+            if j == src:
+                lab[j] = v
+                found = True
+                break
+            if passable(know, j):
+                lab[j] = v
+                queue[tail] = j
+                tail += 1
+        if found:
+            break
     ctr[2] += tail
     ctr[3] = max(ctr[3], v)  # BFS labels never exceed the last level's
     if not found:
@@ -245,26 +216,10 @@ def shortest_path(
             continue  # stale: relabelled with a smaller g since it was pushed
         ng = g + 1
         for k in range(4):
-            if k == 0:
-                if r == 0:
-                    continue
-                j = i - w
-                hj = abs(r - 1 - sr) + abs(c - sc)
-            elif k == 1:
-                if c == 0:
-                    continue
-                j = i - 1
-                hj = abs(r - sr) + abs(c - 1 - sc)
-            elif k == 2:
-                if c == w - 1:
-                    continue
-                j = i + 1
-                hj = abs(r - sr) + abs(c + 1 - sc)
-            else:
-                if r == h - 1:
-                    continue
-                j = i + w
-                hj = abs(r + 1 - sr) + abs(c - sc)
+            j = neighbour_rc(h, w, i, r, c, k)
+            if j < 0:
+                continue
+            hj = abs(r + TIE_DR[k] - sr) + abs(c + TIE_DC[k] - sc)
             if j == src:
                 if ng < best:
                     best = ng
@@ -311,22 +266,12 @@ def shortest_path(
             head += 1
             r = i // w
             c = i - r * w
-            if r > 0 and lab[i - w] >= base:
-                lab[i - w] = -lab[i - w] - 1
-                queue[tail] = i - w
-                tail += 1
-            if c > 0 and lab[i - 1] >= base:
-                lab[i - 1] = -lab[i - 1] - 1
-                queue[tail] = i - 1
-                tail += 1
-            if c < w - 1 and lab[i + 1] >= base:
-                lab[i + 1] = -lab[i + 1] - 1
-                queue[tail] = i + 1
-                tail += 1
-            if r < h - 1 and lab[i + w] >= base:
-                lab[i + w] = -lab[i + w] - 1
-                queue[tail] = i + w
-                tail += 1
+            for k in range(4):
+                j = neighbour_rc(h, w, i, r, c, k)
+                if j >= 0 and lab[j] >= base:
+                    lab[j] = -lab[j] - 1
+                    queue[tail] = j
+                    tail += 1
         return -tail
     ctr[3] = max(ctr[3], base + max(gmax, best))
     walk_down(h, w, src, lab, queue, best)

@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 
 from gridcover import knowledge as K
 from gridcover._jit import jit_noalloc
+from gridcover.motion import neighbour_rc
 
 __all__ = [
     "LABEL_CEILING",
@@ -35,6 +36,7 @@ __all__ = [
     "mark_unreachable",
     "new_base",
     "new_scratch",
+    "next_labelled",
     "passable",
     "walk_down",
 ]
@@ -75,6 +77,19 @@ def new_base(lab: NDArray[np.int32], ctr: NDArray[np.int64], n_cells: int) -> in
 
 
 @jit_noalloc
+def next_labelled(lab: NDArray[np.int32], h: int, w: int, cur: int, want: int) -> int:
+    """The first 4-neighbour of ``cur`` in the tie-break order (up, left, right, down) whose
+    label is ``want``; the caller knows one is (the last is taken without a look)."""
+    r = cur // w
+    c = cur - r * w
+    for k in range(3):
+        j = neighbour_rc(h, w, cur, r, c, k)
+        if j >= 0 and lab[j] == want:
+            return j
+    return cur + w
+
+
+@jit_noalloc
 def walk_down(
     h: int, w: int, src: int, lab: NDArray[np.int32], queue: NDArray[np.int32], length: int
 ) -> None:
@@ -82,19 +97,8 @@ def walk_down(
     smallest-id neighbour whose label is one less (labels = distance to the target)."""
     cur = src
     for s in range(length):
-        want = lab[cur] - 1
-        r = cur // w
-        c = cur - r * w
-        if r > 0 and lab[cur - w] == want:
-            nxt = cur - w
-        elif c > 0 and lab[cur - 1] == want:
-            nxt = cur - 1
-        elif c < w - 1 and lab[cur + 1] == want:
-            nxt = cur + 1
-        else:
-            nxt = cur + w
-        queue[s] = nxt
-        cur = nxt
+        cur = next_labelled(lab, h, w, cur, lab[cur] - 1)
+        queue[s] = cur
 
 
 @jit_noalloc
@@ -128,37 +132,16 @@ def dag_walk(
             continue  # the next cell down is src itself
         r = i // w
         c = i - r * w
-        if r > 0 and lab[i - w] == want:
-            lab[i - w] = -want - 1
-            queue[tail] = i - w
-            tail += 1
-        if c > 0 and lab[i - 1] == want:
-            lab[i - 1] = -want - 1
-            queue[tail] = i - 1
-            tail += 1
-        if c < w - 1 and lab[i + 1] == want:
-            lab[i + 1] = -want - 1
-            queue[tail] = i + 1
-            tail += 1
-        if r < h - 1 and lab[i + w] == want:
-            lab[i + w] = -want - 1
-            queue[tail] = i + w
-            tail += 1
+        for k in range(4):
+            j = neighbour_rc(h, w, i, r, c, k)
+            if j >= 0 and lab[j] == want:
+                lab[j] = -want - 1
+                queue[tail] = j
+                tail += 1
     cur = src
     for s in range(length):
-        want = -(base + s + 1) - 1
-        r = cur // w
-        c = cur - r * w
-        if r > 0 and lab[cur - w] == want:
-            nxt = cur - w
-        elif c > 0 and lab[cur - 1] == want:
-            nxt = cur - 1
-        elif c < w - 1 and lab[cur + 1] == want:
-            nxt = cur + 1
-        else:
-            nxt = cur + w
-        queue[s] = nxt
-        cur = nxt
+        cur = next_labelled(lab, h, w, cur, -(base + s + 1) - 1)
+        queue[s] = cur
 
 
 @jit_noalloc
