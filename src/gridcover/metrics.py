@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gridcover._jit import jit
-from gridcover.grid import OBSTACLE, OUTSIDE
+from gridcover.grid import FREE, OBSTACLE, OUTSIDE
 
 __all__ = ["Summary", "footprint_mask", "precompile", "sensable_mask", "summarise"]
 
@@ -151,11 +151,11 @@ def _component(truth: NDArray[np.uint8], h: int, w: int, start: int, fl: NDArray
     scipy's connected-component labelling (C, cache-friendly) does it about twice as fast as
     a compiled breadth-first search, with the same 4 bytes a cell.
     """
-    if truth[start] != 0:
+    if truth[start] != FREE:
         return 0
     from scipy import ndimage
 
-    lab, _ = ndimage.label(truth.reshape(h, w) == 0)
+    lab, _ = ndimage.label(truth.reshape(h, w) == FREE)
     comp = lab.reshape(-1) == lab.reshape(-1)[start]
     del lab
     fl |= comp.view(np.uint8) << 4  # _COMP == 16
@@ -168,13 +168,13 @@ def _is_blocked(
 ) -> bool:
     """An unsensed cell whose every in-grid neighbour is a sensed unsafe cell."""
     i = r * w + c
-    if r > 0 and not (fl[i - w] & _SENSED and truth[i - w] != 0):
+    if r > 0 and not (fl[i - w] & _SENSED and truth[i - w] != FREE):
         return False
-    if c > 0 and not (fl[i - 1] & _SENSED and truth[i - 1] != 0):
+    if c > 0 and not (fl[i - 1] & _SENSED and truth[i - 1] != FREE):
         return False
-    if c < w - 1 and not (fl[i + 1] & _SENSED and truth[i + 1] != 0):
+    if c < w - 1 and not (fl[i + 1] & _SENSED and truth[i + 1] != FREE):
         return False
-    return not (r < h - 1 and not (fl[i + w] & _SENSED and truth[i + w] != 0))
+    return not (r < h - 1 and not (fl[i + w] & _SENSED and truth[i + w] != FREE))
 
 
 @jit

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from gridcover.bench import pictures
+from gridcover.grid import OBSTACLE
 from gridcover.planners import PLANNERS
 
 __all__ = ["write_report"]
@@ -209,7 +210,7 @@ def _paths(shown: list[pictures.SavedPath], outdir: Path) -> None:
         ax.set_visible(False)
     for ax, p in zip(flat, shown, strict=False):
         ax.imshow(
-            np.where(p.cells == 1, 0.2, 1.0),
+            np.where(p.cells == OBSTACLE, 0.2, 1.0),
             cmap="gray",
             vmin=0,
             vmax=1,
