@@ -31,12 +31,8 @@ def bfs_path(
     """:func:`shortest_path` by plain breadth-first search (the reference, and the fallback).
 
     A search backwards from ``dst`` that stops as soon as it labels ``src``, then a walk
-    forwards from ``src`` taking the smallest-id neighbour one step closer.
-
-    Returns ``m``. On success the plan — the cells after ``src`` up to and including
-    ``dst`` — is ``queue[:m]``. ``m == 0`` means ``dst`` is ``src`` or not passable. If
-    ``dst`` cannot be reached ``m`` is ``-k``: the ``k`` cells of ``dst``'s passable region
-    are in ``queue[:k]`` (so the caller can mark them unreachable).
+    forwards from ``src`` taking the smallest-id neighbour one step closer. Same arguments
+    and return value as :func:`shortest_path`.
     """
     if src == dst or not passable(know, dst):
         return 0
