@@ -16,7 +16,7 @@ import numpy as np
 
 from gridcover.grid import Cell, Grid
 from gridcover.result import CoverageResult, build_result
-from gridcover.sim import Agent, Kernel, Progress, drive
+from gridcover.sim import Agent, Kernel, Progress, drive, grow, new_agent
 
 __all__ = ["simulate", "warm"]
 
@@ -35,6 +35,7 @@ def warm(name: str, kernel: Kernel, params: dict[str, Any]) -> None:
     truth = np.zeros(1, np.uint8)
     truth.setflags(write=False)  # as a Grid's cells are: numba types read-only arrays apart
     drive(kernel, truth, 1, 1, 0, params, -1)
+    grow(new_agent(1, 1, -1, 16))  # the trace's growth too, which a 1x1 run never needs
     _WARMED.add(name)
 
 
