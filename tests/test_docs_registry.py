@@ -36,7 +36,8 @@ def test_a_new_planner_makes_the_docs_drift_and_update_mends_them(tmp_path):
             "| `zz-doc-test` | yes | sense | cross | yes | — |"
             in (tmp_path / "docs" / "planners.md").read_text()
         )
-        assert "the nine planners (" in (tmp_path / "README.md").read_text()
+        assert planner_docs.readme_line() in (tmp_path / "README.md").read_text()
+        assert "`zz-doc-test`)" in planner_docs.readme_line()
     finally:
         unregister("zz-doc-test")
     assert sorted(p.name for p in planner_docs.update(tmp_path)) == ["README.md", "planners.md"]

@@ -228,6 +228,66 @@ register(
 
 register(
     PlannerSpec(
+        name="tracc-plus",
+        summary="TRACC made short: lanes every third row, only useful steps, short detours "
+        "and lane changes, frontier links to the nearest unsensed cell",
+        citation="gridcover's design (docs/planners.md), after Thiayagarajan & Balaji (2012), "
+        "Traversal Algorithm for Complete Coverage, J. Computer Science 8(12):2032-2041",
+        module="gridcover.planners.tracc_plus",
+        params=(
+            ParamSpec(
+                "spacing",
+                3,
+                "rows between lanes (3: the cross senses three rows)",
+                low=2,
+                high=6,
+                type=int,
+            ),
+            ParamSpec(
+                "look",
+                8,
+                "cells along a lane searched for its next useful cell",
+                low=1,
+                high=64,
+                type=int,
+            ),
+            ParamSpec(
+                "slack",
+                2,
+                "extra moves a detour or a lane change may take",
+                low=0,
+                high=16,
+                type=int,
+            ),
+            ParamSpec(
+                "enclosure",
+                0,
+                "steps of extra travel a frontier link accepts per open side of its goal "
+                "(0: the nearest unsensed cell)",
+                low=0,
+                high=16,
+                type=int,
+            ),
+            ParamSpec(
+                "spiral",
+                True,
+                "off the lanes, step to the first of left, ahead, right that senses something "
+                "before a frontier link",
+                type=_boolean,
+            ),
+            ParamSpec(
+                "orientation",
+                "auto",
+                "lanes along rows, columns, or the longer side",
+                choices=("auto", "rows", "columns"),
+            ),
+        ),
+    )
+)
+
+
+register(
+    PlannerSpec(
         name="boustrophedon",
         summary="online boustrophedon over every row; at a critical point, the shortest path "
         "to the nearest open cell",

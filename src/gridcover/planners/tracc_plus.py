@@ -1,0 +1,400 @@
+"""TRACC+ — TRACC's idea (lanes, detours, a sweep of what is left) made short on real maps.
+
+After Thiayagarajan & Balaji (2012), *Traversal Algorithm for Complete Coverage* (the
+``tracc`` planner); gridcover's own design, measured in ``docs/planners.md``.
+
+Capabilities: online, sensor = the cardinal cross, goal = *sense* every sensable cell,
+complete, deterministic.
+
+The rules, in the order the agent tries them at every decision:
+
+1. **On a lane** (rows ≡ 1 mod ``spacing``; columns when the field is taller than wide):
+   step along the lane while the step senses something; else go on to the lane's next
+   useful cell past obstacles (within ``look`` cells) if the detour is at most ``slack``
+   moves longer than straight; else move to the lane ``spacing`` rows down (else up), if
+   that costs at most ``spacing + slack`` moves and arriving there or its first lane step
+   senses something, and reverse.
+2. **Next to a lane** with something to sense: join it, heading to the side with more
+   unknown cells.
+3. **The local rule** (``spiral``): step to the first of left, ahead, right whose step
+   senses something (a spiral on the sensed region, reference side left).
+4. **A frontier link**: walk to the unknown cell of smallest ``distance + enclosure × its
+   unknown neighbours`` (``enclosure`` 0: the nearest), by the shortest known-free path; the
+   walk ends as soon as it is sensed. A link that ends on a lane takes it up.
+
+The run ends when no unknown cell can be reached. Every rule either senses something or
+leads to a step that does, so the run ends; what it could not reach is reported as for
+every planner.
+
+Deviations and choices
+----------------------
+This is not the paper's algorithm (that is ``tracc``); each rule above is a change of it,
+made for fewer moves and motivated by a measurement in ``docs/planners.md``:
+
+* lanes every third row, not every other (a lane senses three rows);
+* no walk to a cell whose footprint is sensed (the paper walks to every flow cell);
+* detours and lane changes only when short; otherwise the nearest unsensed cell (a frontier
+  move) instead of the next flow cell in lane order;
+* no final sweep in id order: frontier links pick up what is left as they go.
+
+Ties everywhere go to the smallest paper id (up, left, right, down), as in every gridcover
+planner; lanes along rows unless the field is taller than it is wide (``orientation``).
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gridcover import knowledge as K
+from gridcover._jit import jit, jit_noalloc
+from gridcover.motion import EAST, NORTH, SOUTH, WEST, heading_of, neighbour, neighbour4
+from gridcover.planners._search.point import shortest_path
+from gridcover.planners._search.scratch import dag_walk, mark_unreachable, new_base, new_scratch
+from gridcover.sim import (
+    Agent,
+    Kernel,
+    here,
+    moves_done,
+    plan_walk,
+    step,
+    walk,
+    walk_kind,
+    walking,
+)
+from gridcover.trace import RUN_OK, STEP_DETOUR, STEP_FLOW, STEP_SWEEP
+
+__all__ = ["KERNEL", "PlusState"]
+
+_FREE = K.FREE
+_UNKNOWN = K.UNKNOWN
+_OBSTACLE = K.OBSTACLE
+_OUTSIDE = K.OUTSIDE
+
+
+class PlusState(NamedTuple):
+    """TRACC+'s state: the search scratch, the heading, the lane geometry, the tuning."""
+
+    lab: NDArray[np.int32]
+    queue: NDArray[np.int32]
+    ctr: NDArray[np.int64]
+    ctl: NDArray[np.int64]  #: [heading]
+    vertical: bool  #: lanes run along columns (else rows)
+    offset: int  #: lanes are the rows (columns) ≡ offset mod spacing
+    spacing: int
+    look: int  #: how far along a lane the next useful cell is looked for
+    slack: int  #: extra moves a detour or a lane change may take
+    enclosure: int  #: steps of extra travel a frontier link accepts per open side of its goal
+    spiral: bool  #: off the lanes, the local spiral rule before a frontier link
+
+
+@jit_noalloc
+def _gain(know: NDArray[np.uint8], h: int, w: int, i: int) -> int:
+    """Unknown cells in ``i``'s footprint (itself and its in-grid 4-neighbours)."""
+    r = i // w
+    c = i - r * w
+    g = 1 if know[i] == _UNKNOWN else 0
+    if r > 0 and know[i - w] == _UNKNOWN:
+        g += 1
+    if c > 0 and know[i - 1] == _UNKNOWN:
+        g += 1
+    if c < w - 1 and know[i + 1] == _UNKNOWN:
+        g += 1
+    if r < h - 1 and know[i + w] == _UNKNOWN:
+        g += 1
+    return g
+
+
+@jit_noalloc
+def _lane_coord(w: int, i: int, vertical: bool) -> int:
+    return i % w if vertical else i // w
+
+
+@jit_noalloc
+def _useful_along(
+    know: NDArray[np.uint8], h: int, w: int, i: int, heading: int, look: int
+) -> tuple[int, int]:
+    """The first lane cell within ``look`` cells of ``i`` along ``heading``, past obstacles
+    but not past the area's edge (outside cells), that is free or unknown and has something
+    to sense: ``(cell, distance)``, or ``(-1, 0)``."""
+    x = i
+    for k in range(1, look + 1):
+        x = neighbour(h, w, x, heading)
+        if x < 0 or know[x] == _OUTSIDE:
+            break
+        kx = know[x]
+        if kx == _OBSTACLE:
+            continue
+        if (kx == _FREE or kx == _UNKNOWN) and _gain(know, h, w, x) > 0:
+            return x, k
+    return -1, 0
+
+
+@jit_noalloc
+def _lane_ready(know: NDArray[np.uint8], h: int, w: int, i: int, heading: int) -> bool:
+    """Whether the lane step from ``i`` along ``heading`` would sense something."""
+    nb = neighbour(h, w, i, heading)
+    return bool(
+        nb >= 0 and (know[nb] == _FREE or know[nb] == _UNKNOWN) and _gain(know, h, w, nb) > 0
+    )
+
+
+@jit_noalloc
+def _unknown_along(know: NDArray[np.uint8], h: int, w: int, i: int, heading: int, look: int) -> int:
+    """Unknown cells in the footprints of the lane cells within ``look`` of ``i`` along
+    ``heading``, up to the first obstacle."""
+    x = i
+    total = 0
+    for _ in range(look):
+        x = neighbour(h, w, x, heading)
+        if x < 0 or know[x] == _OBSTACLE or know[x] == _OUTSIDE:
+            break
+        total += _gain(know, h, w, x)
+    return total
+
+
+@jit_noalloc
+def _open_unknown(know: NDArray[np.uint8], h: int, w: int, i: int) -> int:
+    """How many of ``i``'s in-grid 4-neighbours are unknown (0: an enclosed hole)."""
+    r = i // w
+    c = i - r * w
+    k = 0
+    if r > 0 and know[i - w] == _UNKNOWN:
+        k += 1
+    if c > 0 and know[i - 1] == _UNKNOWN:
+        k += 1
+    if c < w - 1 and know[i + 1] == _UNKNOWN:
+        k += 1
+    if r < h - 1 and know[i + w] == _UNKNOWN:
+        k += 1
+    return k
+
+
+@jit_noalloc
+def _link(
+    know: NDArray[np.uint8],
+    h: int,
+    w: int,
+    src: int,
+    enclosure: int,
+    lab: NDArray[np.int32],
+    queue: NDArray[np.int32],
+    ctr: NDArray[np.int64],
+) -> tuple[int, int]:
+    """The frontier link: the unknown cell of smallest ``d + enclosure * open`` (``d`` its
+    distance through known-free cells, ``open`` its unknown neighbours), ties to the smaller
+    ``d``, then the smallest id; the plan (the lexicographically smallest shortest path) in
+    ``queue[:m]``. An unknown cell closed in by sensed cells is taken before a slightly
+    nearer one on the open frontier, which a later lane would sense anyway. Returns
+    ``(goal, m)``, or ``(-1, 0)`` when no unknown cell can be reached."""
+    base = new_base(lab, ctr, h * w)
+    head = 0
+    tail = 1
+    queue[0] = src
+    lab[src] = base
+    best = -1
+    best_v = 2147483647
+    best_d = 2147483647
+    top = base  # the highest label written, for the next search's base
+    while head < tail:
+        i = queue[head]
+        head += 1
+        d = lab[i] - base + 1  # the distance of i's neighbours
+        if d > best_v:
+            break
+        top = base + d
+        for k in range(4):
+            j = neighbour4(h, w, i, k)
+            if j < 0 or lab[j] >= base:
+                continue
+            kj = know[j]
+            if kj == _FREE:
+                lab[j] = base + d
+                queue[tail] = j
+                tail += 1
+            elif kj == _UNKNOWN:  # a candidate; not labelled, so that no path runs through it
+                v = d + enclosure * _open_unknown(know, h, w, j)
+                if v < best_v or (v == best_v and (d < best_d or (d == best_d and j < best))):
+                    best = j
+                    best_v = v
+                    best_d = d
+    ctr[2] += tail
+    ctr[3] = max(ctr[3], top)
+    if best < 0:
+        return -1, 0
+    dag_walk(h, w, src, best, best_d, base, lab, queue)
+    return best, best_d
+
+
+@jit_noalloc
+def _on_lane(w: int, i: int, s: PlusState) -> bool:
+    return bool((_lane_coord(w, i, s.vertical) - s.offset) % s.spacing == 0)
+
+
+@jit_noalloc
+def _lane_heading(
+    know: NDArray[np.uint8], h: int, w: int, i: int, s: PlusState, current: int
+) -> int:
+    """The way along the lane at ``i`` with more unknown cells ahead (``current`` if it is
+    along the lane and ties)."""
+    pos = SOUTH if s.vertical else EAST
+    neg = NORTH if s.vertical else WEST
+    a = _unknown_along(know, h, w, i, pos, s.look)
+    b = _unknown_along(know, h, w, i, neg, s.look)
+    if a > b:
+        return pos
+    if b > a:
+        return neg
+    return current if current == pos or current == neg else pos
+
+
+@jit
+def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, PlusState]:
+    h = ag.h
+    w = ag.w
+    know = ag.know
+    queue = s.queue
+    vertical = s.vertical
+    pos = SOUTH if vertical else EAST  # along the lane, both ways
+    neg = NORTH if vertical else WEST
+    up = WEST if vertical else NORTH  # across the lanes
+    down = EAST if vertical else SOUTH
+    heading = s.ctl[0]  # the lane's way on a lane, else the last move's
+    status = RUN_OK
+    while True:
+        if walking(ag):
+            status = walk(ag, truth, queue, -1)
+            if status != RUN_OK:
+                break
+            cur = here(ag)
+            n = ag.ctl[0]
+            if walk_kind(ag) == STEP_SWEEP:
+                if _on_lane(w, cur, s):  # a link ended on a lane: take it up
+                    heading = _lane_heading(know, h, w, cur, s, heading)
+                elif n >= 2:
+                    heading = heading_of(w, ag.path[n - 2], cur)
+            continue
+        cur = here(ag)
+        if _on_lane(w, cur, s):
+            if heading != pos and heading != neg:
+                heading = _lane_heading(know, h, w, cur, s, heading)
+            nxt = neighbour(h, w, cur, heading)
+            if nxt >= 0 and know[nxt] == _FREE and _gain(know, h, w, nxt) > 0:
+                r = step(ag, truth, nxt, STEP_FLOW)
+                if r < 0:
+                    status = -r
+                    break
+                continue
+            # the lane's next useful cell, past obstacles, if the detour there is short
+            t, k = _useful_along(know, h, w, cur, heading, s.look)
+            if t >= 0:
+                m = shortest_path(know, h, w, cur, t, s.lab, queue, s.ctr)
+                if m < 0:
+                    mark_unreachable(know, queue, -m)
+                elif 0 < m <= k + s.slack:
+                    plan_walk(ag, m, STEP_DETOUR, -1, True)
+                    continue
+            # the next lane across, if it has something to sense near here
+            moved = False
+            for side in (down, up):
+                t = cur
+                for _ in range(s.spacing):
+                    t = neighbour(h, w, t, side)
+                    if t < 0:
+                        break
+                if t < 0 or know[t] == _OBSTACLE or know[t] == _OUTSIDE:
+                    continue
+                back = neg if heading == pos else pos
+                if _gain(know, h, w, t) == 0 and not _lane_ready(know, h, w, t, back):
+                    continue  # arriving there would sense nothing, nor would the next step
+                m = shortest_path(know, h, w, cur, t, s.lab, queue, s.ctr)
+                if m < 0:
+                    mark_unreachable(know, queue, -m)
+                    continue
+                if 0 < m <= s.spacing + s.slack:
+                    heading = back
+                    plan_walk(ag, m, STEP_DETOUR, -1, True)
+                    moved = True
+                    break
+            if moved:
+                continue
+        else:  # next to a lane with something to sense: join it
+            joined = False
+            for side in (down, up):
+                t = neighbour(h, w, cur, side)
+                if t < 0 or know[t] != _FREE or not _on_lane(w, t, s):
+                    continue
+                hd = _lane_heading(know, h, w, t, s, heading)
+                if _gain(know, h, w, t) == 0 and _unknown_along(know, h, w, t, hd, s.look) == 0:
+                    continue
+                r = step(ag, truth, t, STEP_FLOW)
+                if r < 0:
+                    status = -r
+                    break
+                heading = hd
+                joined = True
+                break
+            if status != RUN_OK:
+                break
+            if joined:
+                continue
+        # the local rule (a spiral on the sensed region, reference side left): the first of
+        # left, ahead, right whose step senses something
+        moved = False
+        if s.spiral:
+            for turn in (3, 0, 1):
+                hd = (heading + turn) % 4
+                j = neighbour(h, w, cur, hd)
+                if j >= 0 and know[j] == _FREE and _gain(know, h, w, j) > 0:
+                    r = step(ag, truth, j, STEP_FLOW)
+                    if r < 0:
+                        status = -r  # not moved: a resumed run decides from the same heading
+                    else:
+                        heading = hd
+                    moved = True
+                    break
+        if status != RUN_OK:
+            break
+        if moved:
+            continue
+        # a frontier link: the nearest cell not yet sensed
+        goal, m = _link(know, h, w, cur, s.enclosure, s.lab, queue, s.ctr)
+        if goal < 0:
+            break
+        plan_walk(ag, m, STEP_SWEEP, goal, False)
+    s.ctl[0] = heading
+    return status, s
+
+
+def _init(h: int, w: int, start: int, params: dict[str, Any]) -> PlusState:
+    orient = params.get("orientation", "auto")
+    vertical = orient == "columns" or (orient == "auto" and h > w)
+    spacing = int(params.get("spacing", 3))
+    lab, queue, ctr = new_scratch(h * w)
+    ctl = np.zeros(2, np.int64)
+    ctl[0] = SOUTH if vertical else EAST
+    return PlusState(
+        lab,
+        queue,
+        ctr,
+        ctl,
+        vertical,
+        1 % spacing,
+        spacing,
+        int(params.get("look", 8)),
+        int(params.get("slack", 2)),
+        int(params.get("enclosure", 0)),
+        bool(params.get("spiral", True)),
+    )
+
+
+#: TRACC+.
+KERNEL = Kernel(
+    init=_init,
+    resume=_resume,
+    capacity=lambda h, w, s: h * w // 2 + 16,
+    progress=lambda ag, s: ("tracc-plus", moves_done(ag), None),
+    stats=lambda s: {"searches": int(s.ctr[1]), "labelled": int(s.ctr[2])},
+)
