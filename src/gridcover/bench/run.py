@@ -79,6 +79,21 @@ Outcome = tuple[dict[str, Any], dict[str, Any] | None]
 Task = tuple[MapSpec, str, dict[str, str], tuple[int, int], bool]
 
 
+_WARMED: set[str] = set()
+
+
+def _warm(planner: str, params: dict[str, Any]) -> None:
+    """Run ``planner`` once on a small field in this process, so that compiling (or loading)
+    its kernels and the metrics is not counted in the runs' ``cpu_seconds``."""
+    import gridcover
+    from gridcover.generate import rooms
+
+    key = planner + json.dumps(params, sort_keys=True)
+    if key not in _WARMED:
+        gridcover.cover(rooms(24, 24, 1), start=(0, 0), planner=planner, **params)
+        _WARMED.add(key)
+
+
 def _run_one(
     spec: MapSpec,
     planner: str,
@@ -95,8 +110,9 @@ def _run_one(
         grid = load_spec(spec)
         _CACHE.clear()
         _CACHE[spec.id] = grid
-    t0 = time.process_time()
     given: dict[str, Any] = dict(params)
+    _warm(planner, given)
+    t0 = time.process_time()
     r = gridcover.cover(grid, start=start, planner=planner, **given)
     cpu = time.process_time() - t0
     v = gridcover.verify(grid, r)
