@@ -29,7 +29,7 @@ RULES: dict[str, set[str]] = {
     "verify": {"grid"},
     "engine": {"grid", "metrics", "result", "sim"},
     "planners": {"knowledge", "motion", "sim", "trace", "_jit", "planners._search",
-                 "planners._cidt", "planners._local"},
+                 "planners._cidt", "planners._local", "planners._frontier"},
     "planners.__init__": {"planners.check", "planners.registry"},
     "planners._search": {"knowledge", "motion", "_jit", "planners._search"},
     "planners._cidt": {"knowledge", "motion", "_jit", "planners._search"},

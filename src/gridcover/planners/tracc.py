@@ -68,11 +68,13 @@ from numpy.typing import NDArray
 
 from gridcover import knowledge as K
 from gridcover._jit import jit, jit_noalloc
-from gridcover.planners._search.frontier import (
-    frontier_add,
-    frontier_new,
-    frontier_reserve,
-    nearest_frontier_path,
+from gridcover.planners._frontier import (
+    Frontier,
+    nearest,
+    new_frontier,
+    placeholder,
+    reserve,
+    walk_indexed,
 )
 from gridcover.planners._search.point import shortest_path
 from gridcover.planners._search.scratch import mark_unreachable, new_scratch
@@ -84,7 +86,6 @@ from gridcover.sim import (
     new_agent,
     plan_walk,
     step,
-    upcoming,
     walk,
     walking,
 )
@@ -148,11 +149,7 @@ class TraccState(NamedTuple):
     queue: NDArray[np.int32]  #: the search queue; every plan is written to its front
     ctr: NDArray[np.int64]  #: the searches' counters
     st: NDArray[np.int64]  #: [flow index k, flow index stood on or -1, phase, list cursor, indexed]
-    fr_head: NDArray[np.int32]  #: the frontier index (built when the final sweep begins)
-    fr_nxt: NDArray[np.int32]
-    fr_cell: NDArray[np.int32]
-    fr_meta: NDArray[np.int64]
-    goals: NDArray[np.int32]  #: the frontier cells a nearest-frontier search aims at
+    fr: Frontier  #: the frontier index (built when the final sweep begins)
     r0: int  #: the first lane's row (of the mirrored field)
     flipv: bool
     fliph: bool
@@ -283,123 +280,28 @@ def _sweep_nearest(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[
     w = ag.w
     st = s.st
     if st[_INDEXED] == 0:  # the sweep begins: index the frontier
-        count = 0
-        for i in range(h * w):
-            if know[i] == _UNKNOWN and _next_to_free(know, h, w, i):
-                count += 1
-        head, nxt, cell, meta = frontier_new(h, w, count + 1024)
-        _index_frontier(know, h, w, head, nxt, cell, meta)
+        fr = new_frontier(know, h, w)
         st[_INDEXED] = 1
     else:
-        head, nxt, cell, meta = s.fr_head, s.fr_nxt, s.fr_cell, s.fr_meta
+        fr = s.fr
     status = RUN_OK
     while True:
         if walking(ag):
-            status = _trip(truth, ag, s.queue, head, nxt, cell, meta)
+            status = walk_indexed(ag, truth, s.queue, fr)
             if status != RUN_OK:
                 break
             continue
-        goal, m = nearest_frontier_path(
-            know, h, w, here(ag), head, nxt, cell, meta, s.goals, s.lab, s.queue, s.ctr
-        )
+        goal, m = nearest(know, h, w, here(ag), fr, s.lab, s.queue, s.ctr)
         if goal < 0:
             st[_PHASE] = 2  # nothing unchecked is reachable any more
             break
-        nxt, cell = frontier_reserve(nxt, cell, meta, 12 * m)  # <= 12 new entries a step
+        fr = reserve(fr, m)
         plan_walk(ag, m, STEP_SWEEP, goal, False)
     out = TraccState(
-        s.lab, s.queue, s.ctr, st, head, nxt, cell, meta, s.goals,
+        s.lab, s.queue, s.ctr, st, fr,
         s.r0, s.flipv, s.fliph, s.nflow, s.sweep_list, s.skip_sensed,
     )  # fmt: skip
     return status, out
-
-
-@jit_noalloc
-def _index_frontier(
-    know: NDArray[np.uint8],
-    h: int,
-    w: int,
-    head: NDArray[np.int32],
-    nxt: NDArray[np.int32],
-    cell: NDArray[np.int32],
-    meta: NDArray[np.int64],
-) -> None:
-    for i in range(h * w):
-        if know[i] == _UNKNOWN and _next_to_free(know, h, w, i):
-            frontier_add(head, nxt, cell, meta, w, i)
-
-
-@jit_noalloc
-def _trip(
-    truth: NDArray[np.uint8],
-    ag: Agent,
-    plan: NDArray[np.int32],
-    head: NDArray[np.int32],
-    nxt: NDArray[np.int32],
-    cell: NDArray[np.int32],
-    meta: NDArray[np.int64],
-) -> int:
-    """Walk the pending sweep trip a step at a time, indexing the new frontier on the way."""
-    know = ag.know
-    h = ag.h
-    w = ag.w
-    while walking(ag):
-        nx = upcoming(ag, plan)
-        # which neighbours are unknown now: those sensed free next join the frontier's edge
-        r = nx // w
-        c = nx - r * w
-        up = r > 0 and know[nx - w] == _UNKNOWN
-        lf = c > 0 and know[nx - 1] == _UNKNOWN
-        rt = c < w - 1 and know[nx + 1] == _UNKNOWN
-        dn = r < h - 1 and know[nx + w] == _UNKNOWN
-        status = walk(ag, truth, plan, 1)
-        if status != RUN_OK:
-            return status
-        if up and know[nx - w] == _FREE:
-            _index_unknown_around(know, h, w, nx - w, head, nxt, cell, meta)
-        if lf and know[nx - 1] == _FREE:
-            _index_unknown_around(know, h, w, nx - 1, head, nxt, cell, meta)
-        if rt and know[nx + 1] == _FREE:
-            _index_unknown_around(know, h, w, nx + 1, head, nxt, cell, meta)
-        if dn and know[nx + w] == _FREE:
-            _index_unknown_around(know, h, w, nx + w, head, nxt, cell, meta)
-    return RUN_OK
-
-
-@jit_noalloc
-def _next_to_free(know: NDArray[np.uint8], h: int, w: int, i: int) -> bool:
-    r = i // w
-    c = i - r * w
-    return bool(
-        (r > 0 and know[i - w] == _FREE)
-        or (c > 0 and know[i - 1] == _FREE)
-        or (c < w - 1 and know[i + 1] == _FREE)
-        or (r < h - 1 and know[i + w] == _FREE)
-    )
-
-
-@jit_noalloc
-def _index_unknown_around(
-    know: NDArray[np.uint8],
-    h: int,
-    w: int,
-    i: int,
-    head: NDArray[np.int32],
-    nxt: NDArray[np.int32],
-    cell: NDArray[np.int32],
-    meta: NDArray[np.int64],
-) -> None:
-    """``i`` has just been sensed free: its unknown neighbours join the frontier."""
-    r = i // w
-    c = i - r * w
-    if r > 0 and know[i - w] == _UNKNOWN:
-        frontier_add(head, nxt, cell, meta, w, i - w)
-    if c > 0 and know[i - 1] == _UNKNOWN:
-        frontier_add(head, nxt, cell, meta, w, i - 1)
-    if c < w - 1 and know[i + 1] == _UNKNOWN:
-        frontier_add(head, nxt, cell, meta, w, i + 1)
-    if r < h - 1 and know[i + w] == _UNKNOWN:
-        frontier_add(head, nxt, cell, meta, w, i + w)
 
 
 @jit
@@ -423,9 +325,8 @@ def _init(h: int, w: int, start: int, params: dict[str, Any]) -> TraccState:
     lab, queue, ctr = new_scratch(h * w)
     st = np.zeros(8, np.int64)
     st[_PREV] = -1  # the flow cell the agent stands on: none yet
-    head, nxt, cell, meta = frontier_new(1, 1, 16)  # a placeholder until the sweep
     return TraccState(
-        lab, queue, ctr, st, head, nxt, cell, meta, np.empty(64, np.int32),
+        lab, queue, ctr, st, placeholder(),
         r0, flipv, fliph, nflow, params["sweep"] == "list", bool(params["skip_sensed"]),
     )  # fmt: skip
 
