@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gridcover._jit import jit
+from gridcover._jit import jit, jit_noalloc
 from gridcover.grid import FREE, OBSTACLE, OUTSIDE
 
 __all__ = ["Summary", "footprint_mask", "precompile", "sensable_mask", "summarise"]
@@ -40,7 +40,7 @@ _LANE2 = 8
 _COMP = 16
 
 
-@jit
+@jit_noalloc
 def _footprint(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8], bit: int) -> None:
     for q in range(path.shape[0]):
         i = path[q]
@@ -57,7 +57,7 @@ def _footprint(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8], b
             fl[i + w] |= bit
 
 
-@jit
+@jit_noalloc
 def _lane_bump(fl: NDArray[np.uint8], i: int) -> None:
     if fl[i] & _LANE1:
         fl[i] |= _LANE2
@@ -65,7 +65,7 @@ def _lane_bump(fl: NDArray[np.uint8], i: int) -> None:
         fl[i] |= _LANE1
 
 
-@jit
+@jit_noalloc
 def _path_pass(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8]) -> tuple[int, int]:
     """Flags visited/sensed/lane bits; returns ``(turns, visited)``.
 
@@ -125,7 +125,7 @@ def _path_pass(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8]) -
     return turns, visited
 
 
-@jit
+@jit_noalloc
 def _lane(path: NDArray[np.int32], q0: int, q1: int, h: int, w: int, fl: NDArray[np.uint8]) -> None:
     """Count the footprint of the lane ``path[q0..q1]`` (a horizontal run) once per cell."""
     lo = min(path[q0], path[q1])
@@ -162,7 +162,7 @@ def _component(truth: NDArray[np.uint8], h: int, w: int, start: int, fl: NDArray
     return int(np.count_nonzero(comp))
 
 
-@jit
+@jit_noalloc
 def _is_blocked(
     truth: NDArray[np.uint8], fl: NDArray[np.uint8], h: int, w: int, r: int, c: int
 ) -> bool:
@@ -177,7 +177,7 @@ def _is_blocked(
     return not (r < h - 1 and not (fl[i + w] & _SENSED and truth[i + w] != FREE))
 
 
-@jit
+@jit_noalloc
 def _cell_pass(
     truth: NDArray[np.uint8], h: int, w: int, fl: NDArray[np.uint8]
 ) -> tuple[int, int, int, int, int, int, int]:
