@@ -6,6 +6,7 @@ import ast
 from pathlib import Path
 
 import gridcover
+from gridcover.planners.check import MOVERS
 
 SRC = Path(gridcover.__file__).parent
 PLANNERS = sorted((SRC / "planners").rglob("*.py"))
@@ -201,7 +202,7 @@ def test_planners_never_read_the_truth():
                 )
                 for a in node.args:
                     if isinstance(a, ast.Name) and a.id == "truth":
-                        assert fn in ("step", "walk") or fn in local, (
+                        assert fn in MOVERS or fn in local, (
                             f"{f.name}:{node.lineno} passes truth to {fn}"
                         )
 

@@ -11,8 +11,8 @@ The checks (each failure names one by its code):
 * ``spec`` — the declaration: a goal of ``sense`` or ``visit``, a citation and a summary,
   valid parameter defaults, an ``entry`` that is a :class:`~gridcover.sim.Kernel`, online;
 * ``truth`` — the kernel's module never reads the ground truth: ``truth`` is only handed on
-  to the simulator's ``step``/``walk`` or to the module's own functions (checked on the
-  source, for every module the kernel's functions come from);
+  to the simulator's ``step``/``walk`` (:data:`MOVERS`) or to the module's own functions
+  (checked on the source, for every module the kernel's functions come from);
 * ``runs`` — it runs without raising;
 * ``verifier`` — the independent verifier passes: every move to a 4-neighbour, in bounds,
   never into an obstacle or a cell not yet sensed, the claims (obstacles found, cells not
@@ -64,6 +64,11 @@ CHECKS = (
     "budget",
     "pause",
 )
+
+#: The functions a planner may hand the truth to: the simulator's step and walk, and their
+#: frontier-indexing forms in :mod:`gridcover.planners._frontier` (which hand it on only to
+#: those two; ``tests/test_architecture.py`` checks that module).
+MOVERS = ("step", "walk", "step_indexed", "walk_indexed")
 
 #: A reference map: ``(name, grid, start)``.
 MapCase = tuple[str, Grid, Cell]
@@ -210,7 +215,7 @@ def truth_uses(source: str) -> list[str]:
             fn = node.func.id if isinstance(node.func, ast.Name) else getattr(node.func, "attr", "")
             for a in node.args:
                 named = isinstance(a, ast.Name) and a.id == "truth"
-                if named and fn not in ("step", "walk") and fn not in local:
+                if named and fn not in MOVERS and fn not in local:
                     out.append(f"line {node.lineno}: passes truth to {fn}")
     return out
 

@@ -245,8 +245,9 @@ register(
             ),
             ParamSpec(
                 "look",
-                8,
-                "cells along a lane searched for its next useful cell",
+                1,
+                "cells along a lane looked at for its next useful cell (past obstacles) and "
+                "to choose its way",
                 low=1,
                 high=64,
                 type=int,
@@ -274,6 +275,15 @@ register(
                 "off the lanes, step to the first of left, ahead, right that senses something "
                 "before a frontier link",
                 type=_boolean,
+            ),
+            ParamSpec(
+                "hold",
+                5,
+                "decisions in corridors (two cells wide or less) in a row before the lanes "
+                "stop, and in open space before they start again",
+                low=1,
+                high=1000,
+                type=int,
             ),
             ParamSpec(
                 "orientation",

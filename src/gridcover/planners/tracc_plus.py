@@ -8,14 +8,17 @@ complete, deterministic.
 
 The rules, in the order the agent tries them at every decision:
 
-1. **On a lane** (rows ≡ 1 mod ``spacing``; columns when the field is taller than wide):
-   step along the lane while the step senses something; else go on to the lane's next
-   useful cell past obstacles (within ``look`` cells) if the detour is at most ``slack``
-   moves longer than straight; else move to the lane ``spacing`` rows down (else up), if
-   that costs at most ``spacing + slack`` moves and arriving there or its first lane step
-   senses something, and reverse.
-2. **Next to a lane** with something to sense: join it, heading to the side with more
-   unknown cells.
+0. **The regime.** After ``hold`` decisions in a row in a corridor (a place at most two
+   cells wide, counting cells known free, across rows or columns) the lanes stop; after
+   ``hold`` decisions in a row in open space they start again.
+1. **On a lane** (rows ≡ 1 mod ``spacing``; columns when the field is taller than wide), in
+   open space: step along the lane while the step senses something; else go on to the
+   lane's next useful cell within ``look`` cells, past obstacles, if the detour is at most
+   ``slack`` moves longer than straight; else move to the lane ``spacing`` rows down (else
+   up), if that costs at most ``spacing + slack`` moves and arriving there or its first lane
+   step senses something, and reverse.
+2. **Next to a lane** with something to sense, in open space: join it, heading to the side
+   with more unknown cells.
 3. **The local rule** (``spiral``): step to the first of left, ahead, right whose step
    senses something (a spiral on the sensed region, reference side left).
 4. **A frontier link**: walk to the unknown cell of smallest ``distance + enclosure × its
@@ -35,6 +38,8 @@ made for fewer moves and motivated by a measurement in ``docs/planners.md``:
 * no walk to a cell whose footprint is sensed (the paper walks to every flow cell);
 * detours and lane changes only when short; otherwise the nearest unsensed cell (a frontier
   move) instead of the next flow cell in lane order;
+* no lanes in corridors: there the local spiral rule and the links walk them once, as a
+  visiting planner would;
 * no final sweep in id order: frontier links pick up what is left as they go.
 
 Ties everywhere go to the smallest paper id (up, left, right, down), as in every gridcover
@@ -80,7 +85,7 @@ class PlusState(NamedTuple):
     lab: NDArray[np.int32]
     queue: NDArray[np.int32]
     ctr: NDArray[np.int64]
-    ctl: NDArray[np.int64]  #: [heading]
+    ctl: NDArray[np.int64]  #: [heading, -, corridor regime, its run, path length counted]
     vertical: bool  #: lanes run along columns (else rows)
     offset: int  #: lanes are the rows (columns) ≡ offset mod spacing
     spacing: int
@@ -88,6 +93,7 @@ class PlusState(NamedTuple):
     slack: int  #: extra moves a detour or a lane change may take
     enclosure: int  #: steps of extra travel a frontier link accepts per open side of its goal
     spiral: bool  #: off the lanes, the local spiral rule before a frontier link
+    hold: int  #: decisions in narrow (wide) places in a row before lanes stop (start again)
 
 
 @jit_noalloc
@@ -234,6 +240,28 @@ def _on_lane(w: int, i: int, s: PlusState) -> bool:
 
 
 @jit_noalloc
+def _wide(know: NDArray[np.uint8], h: int, w: int, i: int, vertical: bool, need: int) -> bool:
+    """Whether the field is at least ``need`` cells wide across the lanes at ``i``, counting
+    ``i`` and the cells known free beside it (up to two each way): a lane in a corridor
+    narrower than that senses no more than walking the corridor does."""
+    total = 1
+    for side in (EAST, WEST) if vertical else (NORTH, SOUTH):
+        x = i
+        for _ in range(2):
+            x = neighbour(h, w, x, side)
+            if x < 0 or know[x] != _FREE:
+                break
+            total += 1
+    return total >= need
+
+
+@jit_noalloc
+def _narrow(know: NDArray[np.uint8], h: int, w: int, i: int) -> bool:
+    """Whether ``i`` lies in a corridor at most two cells wide, across rows or columns."""
+    return not (_wide(know, h, w, i, True, 3) and _wide(know, h, w, i, False, 3))
+
+
+@jit_noalloc
 def _lane_heading(
     know: NDArray[np.uint8], h: int, w: int, i: int, s: PlusState, current: int
 ) -> int:
@@ -271,13 +299,28 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
             cur = here(ag)
             n = ag.ctl[0]
             if walk_kind(ag) == STEP_SWEEP:
-                if _on_lane(w, cur, s):  # a link ended on a lane: take it up
+                if s.ctl[2] == 0 and _on_lane(w, cur, s):  # a link ended on a lane: take it up
                     heading = _lane_heading(know, h, w, cur, s, heading)
                 elif n >= 2:
                     heading = heading_of(w, ag.path[n - 2], cur)
             continue
         cur = here(ag)
-        if _on_lane(w, cur, s):
+        # the regime, with hysteresis: corridors after `hold` narrow places in a row, open
+        # space after `hold` wide ones; lanes only in open space. Counted once a cell
+        # stood on (not a decision), so that a resumed run counts the same.
+        if ag.ctl[0] == s.ctl[4]:
+            pass
+        elif _narrow(know, h, w, cur):
+            s.ctl[3] = s.ctl[3] + 1 if s.ctl[3] > 0 else 1
+            if s.ctl[3] >= s.hold:
+                s.ctl[2] = 1
+        else:
+            s.ctl[3] = s.ctl[3] - 1 if s.ctl[3] < 0 else -1
+            if -s.ctl[3] >= s.hold:
+                s.ctl[2] = 0
+        s.ctl[4] = ag.ctl[0]
+        lanes_now = s.ctl[2] == 0
+        if lanes_now and _on_lane(w, cur, s):
             if heading != pos and heading != neg:
                 heading = _lane_heading(know, h, w, cur, s, heading)
             nxt = neighbour(h, w, cur, heading)
@@ -326,6 +369,8 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
                 t = neighbour(h, w, cur, side)
                 if t < 0 or know[t] != _FREE or not _on_lane(w, t, s):
                     continue
+                if not lanes_now:
+                    continue
                 hd = _lane_heading(know, h, w, t, s, heading)
                 if _gain(know, h, w, t) == 0 and _unknown_along(know, h, w, t, hd, s.look) == 0:
                     continue
@@ -373,7 +418,7 @@ def _init(h: int, w: int, start: int, params: dict[str, Any]) -> PlusState:
     vertical = orient == "columns" or (orient == "auto" and h > w)
     spacing = int(params.get("spacing", 3))
     lab, queue, ctr = new_scratch(h * w)
-    ctl = np.zeros(2, np.int64)
+    ctl = np.zeros(5, np.int64)
     ctl[0] = SOUTH if vertical else EAST
     return PlusState(
         lab,
@@ -383,10 +428,11 @@ def _init(h: int, w: int, start: int, params: dict[str, Any]) -> PlusState:
         vertical,
         1 % spacing,
         spacing,
-        int(params.get("look", 8)),
+        int(params.get("look", 1)),
         int(params.get("slack", 2)),
         int(params.get("enclosure", 0)),
         bool(params.get("spiral", True)),
+        int(params.get("hold", 5)),
     )
 
 
