@@ -1,12 +1,13 @@
 """gridcover's speed and memory benchmarks: one command, one table.
 
     python benchmarks/run.py                # 250², 1000², 4000² × open, random, rooms, maze
-    python benchmarks/run.py --sizes 250,1000,4000,10000 --out benchmarks/RESULTS.md
+    python benchmarks/run.py --sizes 250,1000,4000,10000 --planners tracc,tracc-plus \\
+        --out benchmarks/RESULTS.md
 
 Fields: ``open`` (no obstacle), ``random`` (20 % obstacles), ``rooms`` (12-cell rooms with
-one door per wall, 3 % clutter: maze-like), ``maze`` (a perfect maze of one-cell corridors,
-only up to ``--maze-max``: the faithful TRACC walks to every flow cell, which in such a maze
-costs moves that grow like N^1.6 — 65 million moves at 500²).
+one door per wall, 3 % clutter: maze-like), ``maze`` (a perfect maze of one-cell corridors;
+for ``tracc`` only up to ``--maze-max``: the faithful TRACC walks to every flow cell, which
+in such a maze costs moves that grow like N^1.6 — 65 million moves at 500²).
 
 Each case runs in a fresh process (so its peak memory can be read), after a warm-up that
 loads the compiled kernels. Times are reported as ratios to ``scipy.ndimage.label`` on the
@@ -36,10 +37,10 @@ from scipy import ndimage
 import gridcover
 import gridcover.generate as G
 
-kind, n, repeat = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+kind, n, repeat, planner = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 gen = {"open": G.open_field, "random": G.random_field, "rooms": G.rooms, "maze": G.maze}[kind]
 grid = gen(n, n, 12345) if kind != "open" else gen(n, n)
-gridcover.cover(gen(16, 16, 1) if kind != "open" else gen(16, 16), start=(0, 0))
+gridcover.cover(gen(16, 16, 1) if kind != "open" else gen(16, 16), start=(0, 0), planner=planner)
 free = grid.cells == 0
 
 def rss():
@@ -47,13 +48,13 @@ def rss():
 
 base = rss()
 t = time.perf_counter()
-r = gridcover.cover(grid, start=(0, 0))
+r = gridcover.cover(grid, start=(0, 0), planner=planner)
 best = time.perf_counter() - t
 peak = rss() - base
 kernel = r.metrics["seconds"]
 for _ in range(repeat - 1):
     t = time.perf_counter()
-    r = gridcover.cover(grid, start=(0, 0))
+    r = gridcover.cover(grid, start=(0, 0), planner=planner)
     best = min(best, time.perf_counter() - t)
     kernel = min(kernel, r.metrics["seconds"])
 lab = min((lambda t0: (ndimage.label(free), time.perf_counter() - t0)[1])(time.perf_counter())
@@ -63,7 +64,8 @@ v = gridcover.verify(grid, r)
 tv = time.perf_counter() - t
 m = r.metrics
 print(json.dumps({
-    "kind": kind, "n": n, "cells": grid.size, "moves": m["moves"], "sensable": m["sensable"],
+    "kind": kind, "n": n, "planner": planner, "cells": grid.size, "moves": m["moves"],
+    "sensable": m["sensable"],
     "coverage": m["coverage"], "seconds": best, "kernel": kernel, "label": lab,
     "peak_bytes_per_cell": peak / grid.size, "verified": v.ok, "verify_seconds": tv,
     "status": r.status,
@@ -71,11 +73,12 @@ print(json.dumps({
 """
 
 
-def run_case(kind: str, n: int, repeat: int) -> dict:
-    p = subprocess.run([sys.executable, "-c", CHILD, kind, str(n), str(repeat)],
+def run_case(kind: str, n: int, repeat: int, planner: str = "tracc") -> dict:
+    p = subprocess.run([sys.executable, "-c", CHILD, kind, str(n), str(repeat), planner],
                        capture_output=True, text=True)
     if p.returncode != 0:
-        return {"kind": kind, "n": n, "error": (p.stderr.strip().splitlines() or ["?"])[-1]}
+        return {"kind": kind, "n": n, "planner": planner,
+                "error": (p.stderr.strip().splitlines() or ["?"])[-1]}
     return json.loads(p.stdout.strip().splitlines()[-1])
 
 
@@ -93,11 +96,11 @@ def startup() -> tuple[float, float]:
 
 
 def table(rows: list[dict]) -> str:
-    head = ("| field | cells | moves | seconds | kernel s | × label | peak B/cell | "
-            "moves ÷ ⌈(N−5)/3⌉ | verified |\n|---|---:|---:|---:|---:|---:|---:|---:|:-:|")
+    head = ("| field | planner | cells | moves | seconds | kernel s | × label | peak B/cell | "
+            "moves ÷ ⌈(N−5)/3⌉ | verified |\n|---|---|---:|---:|---:|---:|---:|---:|---:|:-:|")
     lines = [head]
     for r in rows:
-        name = f"{r['kind']} {r['n']}²"
+        name = f"{r['kind']} {r['n']}² | {r['planner']}"
         if "error" in r or "skipped" in r:
             why = f"error: {r['error'][:60]}" if "error" in r else f"not run: {r['skipped']}"
             lines.append(f"| {name} | | | | | | | | {why} |")
@@ -118,26 +121,32 @@ def main() -> int:
     ap.add_argument("--kinds", default="open,random,rooms,maze", help="comma-separated fields")
     ap.add_argument("--maze-max", type=int, default=250, help="largest side for the maze field")
     ap.add_argument("--repeat", type=int, default=3, help="runs per case (best is kept)")
+    ap.add_argument("--planners", default="tracc", help="comma-separated planners")
     ap.add_argument("--out", help="also write the table, machine and date to this file")
     a = ap.parse_args()
     rows = []
-    for n in (int(x) for x in a.sizes.split(",")):
-        for kind in a.kinds.split(","):
-            if kind == "maze" and n > a.maze_max:
-                rows.append({"kind": kind, "n": n, "skipped": f"side > --maze-max {a.maze_max}"})
-                continue
-            rep = 1 if n >= 10000 else a.repeat
-            r = run_case(kind, n, rep)
-            rows.append(r)
-            print(f"{kind} {n}²: " + (r.get("error") or r.get("skipped") or
-                  f"{r['seconds']:.3f} s, {r['seconds'] / r['label']:.1f}× label, "
-                  f"{r['peak_bytes_per_cell']:.1f} B/cell"), file=sys.stderr, flush=True)
+    cases = [(int(n), kind, pl) for n in a.sizes.split(",") for kind in a.kinds.split(",")
+             for pl in a.planners.split(",")]
+    for n, kind, pl in cases:
+        if kind == "maze" and n > a.maze_max and pl == "tracc":
+            rows.append({"kind": kind, "n": n, "planner": pl,
+                         "skipped": f"side > --maze-max {a.maze_max}"})
+            continue
+        rep = 1 if n >= 10000 else a.repeat
+        r = run_case(kind, n, rep, pl)
+        rows.append(r)
+        print(f"{kind} {n}² {pl}: " + (r.get("error") or r.get("skipped") or
+              f"{r['seconds']:.3f} s, {r['seconds'] / r['label']:.1f}× label, "
+              f"{r['peak_bytes_per_cell']:.1f} B/cell"), file=sys.stderr, flush=True)
     cold, warm = startup()
-    by = {(r["kind"], r["n"]): r for r in rows if "error" not in r and "skipped" not in r}
+    by = {(r["kind"], r["n"], r["planner"]): r for r in rows
+          if "error" not in r and "skipped" not in r}
     growth = ""
-    if ("random", 1000) in by and ("random", 4000) in by:
-        g = by[("random", 4000)]["seconds"] / by[("random", 1000)]["seconds"]
-        growth = f"\nGrowth, random field: time(4000²) ÷ time(1000²) = {g:.1f} for 16× the cells.\n"
+    for pl in a.planners.split(","):
+        if ("random", 1000, pl) in by and ("random", 4000, pl) in by:
+            g = by[("random", 4000, pl)]["seconds"] / by[("random", 1000, pl)]["seconds"]
+            growth += (f"\nGrowth, random field, {pl}: time(4000²) ÷ time(1000²) = {g:.1f} "
+                       "for 16× the cells.\n")
     text = (
         table(rows)
         + "\n"
@@ -154,7 +163,8 @@ def main() -> int:
                    f"{platform.python_version()}, numpy {numpy.__version__}, numba {numba.__version__}")
         Path(a.out).write_text(
             "# Benchmark results\n\n"
-            f"Generated by `python benchmarks/run.py --sizes {a.sizes} --out {a.out}` on "
+            f"Generated by `python benchmarks/run.py --sizes {a.sizes} --planners {a.planners} "
+            f"--out {a.out}` on "
             f"{datetime.date.today().isoformat()}.\n\nMachine: {machine}; shared and noisy, "
             "so read the ratios, not the seconds.\n\n"
             "Columns: *seconds* is the whole `gridcover.cover()` call (best of the runs); "

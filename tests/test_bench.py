@@ -100,6 +100,51 @@ def test_reproduce_writes_the_claims(tmp_path):
     assert "| TRACC (this paper) | 100 % | `tracc` | cross | 100.00% (100.00%) |" in text
 
 
+def test_reproduce_puts_tracc_plus_beside_the_papers_tracc(tmp_path):
+    from gridcover.reproduce import _plus_rows
+
+    rows = [r for r in _plus_rows() if r.startswith("| `paper-fig2` |")]
+    assert len(rows) == 1
+    # the paper's Fig. 2 flow path is 70 moves; both runs verified, so a ratio is given
+    cells = [c.strip() for c in rows[0].strip("|").split("|")]
+    assert cells[2] == "70" and int(cells[3]) < 70 and cells[4].endswith("×")
+
+
+def _choice_rows(tmp_path: Path, runs: list[tuple[str, str, int, float, float]]) -> str:
+    """summary.md from results.csv rows (map, planner, moves, coverage, cpu s)."""
+    path = tmp_path / "results.csv"
+    with open(path, "w", newline="") as f:
+        wr = csv.DictWriter(f, fieldnames=COLUMNS)
+        wr.writeheader()
+        for m, pl, moves, cov, cpu in runs:
+            row = dict.fromkeys(COLUMNS, "0")
+            row.update(
+                schema="gridcover.bench/1", map=m, family="x", planner=pl, params="{}",
+                start="0,0", moves=moves, coverage=cov, visit_coverage=cov, verified="True",
+                status="complete", cpu_seconds=cpu, bound_sense=100, bound_visit=300,
+            )  # fmt: skip
+            wr.writerow(row)
+    write_report(path, tmp_path)
+    return (tmp_path / "summary.md").read_text()
+
+
+def test_the_which_planner_table_counts_wins_against_complete_runs_only(tmp_path):
+    text = _choice_rows(
+        tmp_path,
+        [
+            ("a.map", "bsa", 300, 1.0, 0.5),
+            ("a.map", "tracc", 240, 1.0, 2.0),
+            ("a.map", "spiral-stc", 50, 0.4, 0.1),  # fewer moves, but incomplete
+            ("b.map", "bsa", 20_000, 1.0, 0.01),
+            ("b.map", "tracc", 22_000, 1.0, 0.044),
+        ],
+    )
+    assert "## Which planner" in text and "Over the 2 maps" in text
+    assert "| tracc | 2/2 | 111.20 | 1/2 | 1.10 (b.map) | 2.00 s (a.map) | 2.00 |" in text
+    assert "| bsa | 2/2 | 101.50 | 1/2 | 1.25 (a.map) | 0.50 s (a.map) | 0.50 |" in text
+    assert "| spiral-stc | 0/1 | nan | 0/1 | nan (-) |" in text
+
+
 def test_bench_cli_all_planners(tmp_path):
     from gridcover.planners import planner_names
 

@@ -193,3 +193,31 @@ def test_bad_output_names_fail_before_the_run(capsys):
     ]:
         code, out, err = cli(capsys, "run", option, name)
         assert (code, out, err) == (2, "", f"gridcover: error: {option} {name}: {want}\n")
+
+
+@pytest.mark.parametrize("name", ["testmap.yaml", "arena.map", "testmap.png"])
+def test_run_tracc_plus_on_every_format_gives_the_same_outputs_as_tracc(capsys, tmp_path, name):
+    from pathlib import Path
+
+    src = Path(__file__).parent / "data" / name
+    outs = {}
+    for planner in ("tracc", "tracc-plus"):
+        j, wp = tmp_path / f"{planner}.json", tmp_path / f"{planner}.csv"
+        args = ["run", str(src), "--planner", planner, "--json", str(j), "--waypoints", str(wp)]
+        if name != "arena.map":  # an overlay needs a map drawn from an image
+            args += ["--overlay", str(tmp_path / f"{planner}.png")]
+        code, out, err = cli(capsys, *args)
+        assert code == 0, err
+        d = json.loads(j.read_text())
+        assert d["planner"] == planner and d["status"] == "complete"
+        assert "verifier: verified" in out
+        lines = wp.read_text().splitlines()
+        assert len(lines) == len(d["path"]) + 1  # a header, then a waypoint a cell
+        outs[planner] = (out, d)
+
+    # the same report, for a different path: every line of tracc's has one in tracc-plus's
+    def heads(out: str) -> set[str]:
+        return {ln.split(":")[0].split(" (")[0] for ln in out.splitlines() if ":" in ln}
+
+    assert heads(outs["tracc"][0]) == heads(outs["tracc-plus"][0])
+    assert set(outs["tracc"][1]) == set(outs["tracc-plus"][1])

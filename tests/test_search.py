@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from gridcover import knowledge as K
 from gridcover.planners._search.nearest import nearest_path
-from gridcover.planners._search.point import bfs_path, shortest_path
+from gridcover.planners._search.point import bfs_path, shortest_path, shortest_path_within
 from gridcover.planners._search.scratch import new_scratch
 
 
@@ -48,6 +48,25 @@ def test_astar_equals_bfs(case):
         assert set(q1[:-m1].tolist()) == set(q2[:-m2].tolist())
     else:
         assert m2 == 0
+
+
+@settings(max_examples=400, deadline=None)
+@given(knowledge(), st.integers(0, 40))
+def test_a_limited_search_gives_every_path_within_its_limit_and_proves_the_rest_longer(case, limit):
+    know, h, w, src, dst = case
+    lab1, q1, c1 = new_scratch(h * w)
+    lab2, q2, c2 = new_scratch(h * w)
+    m_full = shortest_path(know, h, w, src, dst, lab1, q1, c1)
+    m = shortest_path_within(know, h, w, src, dst, lab2, q2, c2, limit)
+    if m_full == 0:
+        assert m == 0
+    elif 0 < m_full <= limit:  # a path it takes: the same one
+        assert m == m_full
+        assert np.array_equal(q1[:m], q2[:m])
+    elif m_full > limit:  # longer than it takes: said so, or (if short-cased) the path
+        assert m == limit + 1 or m == m_full
+    else:  # unreachable: proved so, or proved longer than the limit
+        assert m == limit + 1 or (m < 0 and set(q1[:-m_full].tolist()) == set(q2[:-m].tolist()))
 
 
 def _frontier_index(know, h, w):
@@ -165,3 +184,69 @@ def test_nearest_path_equals_a_plain_bfs_for_both_goals(case, by_visit):
     ref_goal, ref_path = _reference_nearest(know, visited, h, w, src)
     assert goal == ref_goal
     assert queue[:m].tolist() == ref_path
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.integers(2, 24),
+    st.integers(2, 24),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from([0.1, 0.25, 0.4]),
+    st.booleans(),
+)
+def test_d_star_lite_replans_give_the_paths_a_fresh_search_gives(h, w, seed, p, seeded):
+    """An agent walks its plan, senses the cross from every cell and replans as soon as a
+    sensed obstacle lies ahead: D* Lite (seeded from the first A*, or from nothing) gives the
+    path a fresh A* gives, every time, and says when the goal cannot be reached."""
+    from gridcover.planners._search.incremental import (
+        new_incremental,
+        replan_path,
+        seed_from_search,
+    )
+
+    rng = np.random.default_rng(seed)
+    truth = np.where(rng.random(h * w) < p, K.OBSTACLE, K.FREE).astype(np.uint8)
+    src, dst = (int(x) for x in rng.integers(0, h * w, 2))
+    truth[src] = K.FREE
+    know = np.full(h * w, K.UNKNOWN, np.uint8)
+
+    def sense(i: int) -> None:
+        know[i] = truth[i]
+        r, c = divmod(i, w)
+        for j, ok in ((i - w, r > 0), (i - 1, c > 0), (i + 1, c < w - 1), (i + w, r < h - 1)):
+            if ok:
+                know[j] = truth[j]
+
+    sense(src)
+    trace = [src]
+    lab, q, ctr = new_scratch(h * w)
+    before = int(ctr[1])
+    m = shortest_path(know, h, w, src, dst, lab, q, ctr)
+    if m <= 0:
+        return
+    inc = new_incremental(h * w)
+    if seeded and ctr[1] == before + 1:
+        seed_from_search(inc, h, w, dst, src, m, int(ctr[0]), len(trace), lab, q)
+    plan = q[:m].copy()
+    for _ in range(4 * h * w):
+        for cell in plan:
+            if know[cell] not in (K.FREE, K.UNKNOWN):
+                break
+            trace.append(int(cell))
+            sense(int(cell))
+            if trace[-1] == dst or any(know[x] not in (K.FREE, K.UNKNOWN) for x in plan):
+                break
+        cur = trace[-1]
+        if cur == dst:
+            return
+        path = np.array(trace, np.int32)
+        m1 = replan_path(know, h, w, cur, dst, path, len(trace), inc, q)
+        lab2, q2, c2 = new_scratch(h * w)
+        m2 = shortest_path(know, h, w, cur, dst, lab2, q2, c2)
+        if m2 <= 0:  # unreachable, or the goal turned out an obstacle
+            assert m1 == (-1 if m2 < 0 else 0)
+            return
+        assert m1 == m2
+        assert np.array_equal(q[:m1], q2[:m2])
+        plan = q[:m1].copy()
+    raise AssertionError("the walk did not end")

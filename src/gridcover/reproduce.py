@@ -42,6 +42,53 @@ FIELDS: list[tuple[str, Callable[[int], gridcover.Grid]]] = [
 SEEDS = range(5)
 
 
+def _plus_rows() -> list[str]:
+    """TRACC+ beside the paper's TRACC: the paper's scenarios, then the generated fields."""
+    out = [
+        "## TRACC+ against the paper's TRACC",
+        "",
+        "Moves of `tracc` (the paper's algorithm) and `tracc-plus` (gridcover's improvement, "
+        "docs/planners.md), both complete and verified, on the paper's scenarios from C1 and "
+        f"on the generated fields below (median over {len(SEEDS)} seeds); the bound is "
+        "⌈(N−5)/3⌉ for N sensable cells.",
+        "",
+        "| field | bound | `tracc` moves | `tracc-plus` moves | `tracc` ÷ `tracc-plus` |",
+        "| --- | ---: | ---: | ---: | ---: |",
+    ]
+
+    def row(field: str, runs: list[tuple[int, int, int]]) -> str:
+        b, t, p = (statistics.median(x[k] for x in runs) for k in range(3))
+        ok = all(x[1] > 0 and x[2] > 0 for x in runs)
+        return f"| {field} | {b:.0f} | {t:.0f} | {p:.0f} | {t / p if ok else float('nan'):.2f}× |"
+
+    def run(g: gridcover.Grid, start: tuple[int, int]) -> tuple[int, int, int]:
+        moves = []
+        for name in ("tracc", "tracc-plus"):
+            r = gridcover.cover(g, start=start, planner=name)
+            ok = gridcover.verify(g, r).ok and r.metrics["coverage"] >= 1.0
+            moves.append(r.metrics["moves"] if ok else -1)
+        bound = max(1, -(-(r.metrics["sensable"] - 5) // 3))
+        return bound, moves[0], moves[1]
+
+    for name in ("paper-fig2", "paper-fig3", "paper-fig4", "paper-fig5"):
+        out.append(row(f"`{name}`", [run(gridcover.get_scenario(name).grid(), (0, 0))]))
+    for field, make in FIELDS:
+        runs = []
+        for sd in SEEDS:
+            g = make(sd)
+            runs.append(run(g, (0, 0) if g.cells[0, 0] == 0 else (1, 1)))
+        out.append(row(field, runs))
+    return [
+        *out,
+        "",
+        "A run that did not verify complete would show as −1 moves and no ratio. In the open "
+        "TRACC+ saves what TRACC's lanes on every other row sense twice (a lane senses three "
+        "rows, so TRACC+ lays one every third row); it gains most where walls cut the lanes "
+        "(rooms, mazes), which it walks once instead of detouring to every flow cell.",
+        "",
+    ]
+
+
 def reproduce(out: str | Path) -> Path:
     """Run the comparison and write the markdown report to ``out``."""
     fig2 = gridcover.get_scenario("paper-fig2").grid()
@@ -73,6 +120,10 @@ def reproduce(out: str | Path) -> Path:
         "(docs/metrics.md); the 1.71× is a boustrophedon that drives over every row (120 "
         "moves) against TRACC's lanes on every other row (70 moves).",
         "",
+    ]
+    if "tracc-plus" in PLANNERS:
+        lines += _plus_rows()
+    lines += [
         "## Coverage (the paper's Table 1) beside gridcover's measurement",
         "",
         f"Every registered planner on {len(SEEDS)} seeds of each field "

@@ -40,6 +40,55 @@ def _rows(csv_path: Path) -> list[dict[str, Any]]:
     return rows
 
 
+def _complete(r: dict[str, Any]) -> bool:
+    return bool(r["verified"] and r["coverage"] >= 0.999999)
+
+
+def _choice(rows: list[dict[str, Any]]) -> list[str]:
+    """The table a user picking a planner reads: on each map (and start) the fewest moves of
+    the runs that sensed everything, and how each planner does against it."""
+    best: dict[tuple[str, str], int] = {}
+    for r in rows:
+        if _complete(r):
+            key = (r["map"], r["start"])
+            best[key] = min(best.get(key, r["moves"]), r["moves"])
+    if not best:
+        return []
+    out = [
+        "## Which planner",
+        "",
+        f"Over the {len(best)} maps (map and start) where some run sensed every sensable "
+        "cell. *wins*: the fewest moves of those complete runs (ties count for each); "
+        "*worst × best*: the most moves against that fewest, and where; *µs/move*: the "
+        "highest CPU time per move over runs of 10 000 moves or more.",
+        "",
+        "| planner | complete | moves ÷ bound | wins | worst × best | slowest run | "
+        "µs/move (max) |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for pl in sorted({r["label"] for r in rows}):
+        mine = [r for r in rows if r["label"] == pl and (r["map"], r["start"]) in best]
+        if not mine:
+            continue
+        done = [r for r in mine if _complete(r)]
+        wins = sum(r["moves"] <= best[(r["map"], r["start"])] for r in done)
+        worst = max(
+            ((r["moves"] / best[(r["map"], r["start"])], Path(r["map"]).name) for r in done),
+            default=(float("nan"), "-"),
+        )
+        slow = max(mine, key=lambda r: r["cpu_seconds"])
+        per = [1e6 * r["cpu_seconds"] / r["moves"] for r in mine if r["moves"] >= 10_000]
+        ratio = [r["ratio"] for r in done]
+        out.append(
+            f"| {pl} | {len(done)}/{len(mine)} | "
+            f"{statistics.median(ratio) if ratio else float('nan'):.2f} | "
+            f"{wins}/{len(mine)} | {worst[0]:.2f} ({worst[1]}) | "
+            f"{slow['cpu_seconds']:.2f} s ({Path(slow['map']).name}) | "
+            f"{max(per) if per else float('nan'):.2f} |"
+        )
+    return [*out, ""]
+
+
 def write_report(csv_path: str | Path, outdir: str | Path) -> None:
     """Write ``summary.md`` and the plots (``moves_vs_bound.png``, ``coverage.png``,
     ``turns.png``, ``paths.png``) into ``outdir``, from ``results.csv`` and the path files
@@ -89,6 +138,7 @@ def write_report(csv_path: str | Path, outdir: str | Path) -> None:
         "",
         "Medians over runs; *turns ÷ moves* is the share of moves that change heading.",
         "",
+        *_choice(rows),
         "## Per map family",
         "",
         "| family | planner | runs | verified | coverage mean (min) | visit coverage mean | "

@@ -76,6 +76,12 @@ from gridcover.planners._frontier import (
     reserve,
     walk_indexed,
 )
+from gridcover.planners._search.incremental import (
+    Incremental,
+    new_incremental,
+    replan_path,
+    seed_from_search,
+)
 from gridcover.planners._search.point import shortest_path
 from gridcover.planners._search.scratch import mark_unreachable, new_scratch
 from gridcover.sim import (
@@ -150,6 +156,7 @@ class TraccState(NamedTuple):
     ctr: NDArray[np.int64]  #: the searches' counters
     st: NDArray[np.int64]  #: [flow index k, flow index stood on or -1, phase, list cursor, indexed]
     fr: Frontier  #: the frontier index (built when the final sweep begins)
+    inc: Incremental  #: the detour searches' D* Lite state (one flow cell at a time)
     r0: int  #: the first lane's row (of the mirrored field)
     flipv: bool
     fliph: bool
@@ -158,8 +165,9 @@ class TraccState(NamedTuple):
     skip_sensed: bool
 
 
-# the slots of TraccState.st
-_K, _PREV, _PHASE, _U, _INDEXED = range(5)
+# the slots of TraccState.st; the last four: the last A* of a detour (its flow cell or -1,
+# from where, its length, the trace length then), for a replan to seed D* Lite from
+_K, _PREV, _PHASE, _U, _INDEXED, _LT, _LS, _LB, _LN = range(9)
 
 
 @jit_noalloc
@@ -225,7 +233,22 @@ def _flow(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> int:
             if k & 4095 == 0:  # for a progress report from another thread
                 st[_K] = k
             continue
-        m = shortest_path(know, h, w, cur, t, s.lab, queue, s.ctr)
+        inc = s.inc
+        if t == st[_LT] or inc.ctl[0] == t:  # a replan: D* Lite repairs the last search
+            if inc.ctl[0] != t:
+                seed_from_search(inc, h, w, t, st[_LS], st[_LB], s.ctr[0], st[_LN], s.lab, queue)
+            st[_LT] = -1
+            m = replan_path(know, h, w, cur, t, ag.path, ag.ctl[0], inc, queue)
+            if m < 0:  # unreachable: the plain search collects t's region
+                m = shortest_path(know, h, w, cur, t, s.lab, queue, s.ctr)
+        else:  # the first search for t: the A*, kept for a replan to seed from
+            before = s.ctr[1]
+            m = shortest_path(know, h, w, cur, t, s.lab, queue, s.ctr)
+            ok = m > 0 and s.ctr[1] == before + 1  # one A*: not a short case, not the BFS
+            st[_LT] = t if ok else -1
+            st[_LS] = cur
+            st[_LB] = m
+            st[_LN] = ag.ctl[0]
         if m < 0:
             mark_unreachable(know, queue, -m)
             k += 1
@@ -298,7 +321,7 @@ def _sweep_nearest(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[
         fr = reserve(fr, m)
         plan_walk(ag, m, STEP_SWEEP, goal, False)
     out = TraccState(
-        s.lab, s.queue, s.ctr, st, fr,
+        s.lab, s.queue, s.ctr, st, fr, s.inc,
         s.r0, s.flipv, s.fliph, s.nflow, s.sweep_list, s.skip_sensed,
     )  # fmt: skip
     return status, out
@@ -323,10 +346,11 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[int, Tr
 def _init(h: int, w: int, start: int, params: dict[str, Any]) -> TraccState:
     r0, _, flipv, fliph, nflow = flow_layout(h, w, divmod(start, w))
     lab, queue, ctr = new_scratch(h * w)
-    st = np.zeros(8, np.int64)
+    st = np.zeros(12, np.int64)
     st[_PREV] = -1  # the flow cell the agent stands on: none yet
+    st[_LT] = -1
     return TraccState(
-        lab, queue, ctr, st, placeholder(),
+        lab, queue, ctr, st, placeholder(), new_incremental(h * w),
         r0, flipv, fliph, nflow, params["sweep"] == "list", bool(params["skip_sensed"]),
     )  # fmt: skip
 
@@ -384,6 +408,10 @@ KERNEL = Kernel(
     resume=_resume,
     capacity=lambda h, w, s: s.nflow + s.nflow // 4 + 16,
     progress=_progress,
-    stats=lambda s: {"searches": int(s.ctr[1]), "labelled": int(s.ctr[2])},
+    stats=lambda s: {
+        "searches": int(s.ctr[1]),
+        "labelled": int(s.ctr[2]),
+        "detour_expanded": int(s.inc.ctl[6]),
+    },
     warm=warm,
 )

@@ -55,8 +55,8 @@ from numpy.typing import NDArray
 
 from gridcover import knowledge as K
 from gridcover._jit import jit, jit_noalloc
-from gridcover.motion import EAST, NORTH, SOUTH, WEST, heading_of, neighbour, neighbour4
-from gridcover.planners._search.point import shortest_path
+from gridcover.motion import EAST, NORTH, SOUTH, WEST, heading_of, neighbour, neighbour_rc
+from gridcover.planners._search.point import shortest_path_within
 from gridcover.planners._search.scratch import dag_walk, mark_unreachable, new_base, new_scratch
 from gridcover.sim import (
     Agent,
@@ -211,8 +211,10 @@ def _link(
         if d > best_v:
             break
         top = base + d
+        r = i // w
+        c = i - r * w
         for k in range(4):
-            j = neighbour4(h, w, i, k)
+            j = neighbour_rc(h, w, i, r, c, k)
             if j < 0 or lab[j] >= base:
                 continue
             kj = know[j]
@@ -221,7 +223,7 @@ def _link(
                 queue[tail] = j
                 tail += 1
             elif kj == _UNKNOWN:  # a candidate; not labelled, so that no path runs through it
-                v = d + enclosure * _open_unknown(know, h, w, j)
+                v = d + enclosure * _open_unknown(know, h, w, j) if enclosure else d
                 if v < best_v or (v == best_v and (d < best_d or (d == best_d and j < best))):
                     best = j
                     best_v = v
@@ -333,10 +335,11 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
             # the lane's next useful cell, past obstacles, if the detour there is short
             t, k = _useful_along(know, h, w, cur, heading, s.look)
             if t >= 0:
-                m = shortest_path(know, h, w, cur, t, s.lab, queue, s.ctr)
+                lim = k + s.slack
+                m = shortest_path_within(know, h, w, cur, t, s.lab, queue, s.ctr, lim)
                 if m < 0:
                     mark_unreachable(know, queue, -m)
-                elif 0 < m <= k + s.slack:
+                elif 0 < m <= lim:
                     plan_walk(ag, m, STEP_DETOUR, -1, True)
                     continue
             # the next lane across, if it has something to sense near here
@@ -352,11 +355,12 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
                 back = neg if heading == pos else pos
                 if _gain(know, h, w, t) == 0 and not _lane_ready(know, h, w, t, back):
                     continue  # arriving there would sense nothing, nor would the next step
-                m = shortest_path(know, h, w, cur, t, s.lab, queue, s.ctr)
+                lim = s.spacing + s.slack
+                m = shortest_path_within(know, h, w, cur, t, s.lab, queue, s.ctr, lim)
                 if m < 0:
                     mark_unreachable(know, queue, -m)
                     continue
-                if 0 < m <= s.spacing + s.slack:
+                if 0 < m <= lim:
                     heading = back
                     plan_walk(ag, m, STEP_DETOUR, -1, True)
                     moved = True

@@ -14,7 +14,10 @@ from gridcover._jit import jit_noalloc
 from gridcover.motion import TIE_DC, TIE_DR, neighbour_rc
 from gridcover.planners._search.scratch import new_base, passable, walk_down
 
-__all__ = ["bfs_path", "short_cases", "shortest_path"]
+__all__ = ["NO_LIMIT", "bfs_path", "short_cases", "shortest_path", "shortest_path_within"]
+
+#: ``shortest_path_within``'s limit for none
+NO_LIMIT = 2147483646
 
 
 @jit_noalloc
@@ -153,6 +156,25 @@ def shortest_path(
     queue: NDArray[np.int32],
     ctr: NDArray[np.int64],
 ) -> int:
+    """Shortest passable path from ``src`` to ``dst`` (flat indices), lexicographic ties:
+    :func:`shortest_path_within` with no limit. Returns ``m``: the plan is ``queue[:m]``;
+    0 if ``dst`` is ``src`` or not passable; ``-k`` if ``dst`` cannot be reached, with the
+    ``k`` cells of its passable region in ``queue[:k]``."""
+    return shortest_path_within(know, h, w, src, dst, lab, queue, ctr, NO_LIMIT)
+
+
+@jit_noalloc
+def shortest_path_within(
+    know: NDArray[np.uint8],
+    h: int,
+    w: int,
+    src: int,
+    dst: int,
+    lab: NDArray[np.int32],
+    queue: NDArray[np.int32],
+    ctr: NDArray[np.int64],
+    limit: int,
+) -> int:
     """Shortest passable path from ``src`` to ``dst`` (flat indices), lexicographic ties.
 
     An A* search backwards from ``dst`` toward ``src`` with the Manhattan distance as its
@@ -166,7 +188,10 @@ def shortest_path(
     Returns ``m``. On success the plan — the cells after ``src`` up to and including
     ``dst`` — is ``queue[:m]``. ``m == 0`` means ``dst`` is ``src`` or not passable. If
     ``dst`` cannot be reached ``m`` is ``-k``: the ``k`` cells of ``dst``'s passable region
-    are in ``queue[:k]`` (so the caller can mark them unreachable).
+    are in ``queue[:k]`` (so the caller can mark them unreachable). With a ``limit`` the
+    search stops as soon as every path is proved longer (``f`` is a lower bound) and returns
+    ``limit + 1``, with no plan: a caller that takes only short paths pays for short
+    searches, and gets the same answer for every path it takes.
     """
     if src == dst or not passable(know, dst):
         return 0
@@ -182,6 +207,8 @@ def shortest_path(
     top1 = n_cells - 1
     cur_stack = 0
     f_cur = manhattan(dst, w, sr, sc)
+    if f_cur > limit:
+        return limit + 1
     lab[dst] = base
     queue[0] = dst
     top0 = 1
@@ -198,6 +225,10 @@ def shortest_path(
             cur_stack = 1 - cur_stack
             if f_cur > best:
                 break
+            if f_cur > limit:  # every path is longer than the caller takes
+                ctr[2] += labelled
+                ctr[3] = max(ctr[3], base + max(gmax, best if best < 2147483647 else 0))
+                return limit + 1
             continue
         if cur_stack == 0:
             top0 -= 1
