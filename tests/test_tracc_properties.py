@@ -49,6 +49,18 @@ def test_safe_complete_terminating_deterministic(case, sweep):
 
 
 @SETTINGS
+@given(grids(max_side=20, outside=True), st.sampled_from(["nearest", "list"]))
+def test_every_way_of_replanning_gives_the_reference_path(case, sweep):
+    """D* Lite repairs of every detour (``replan="repair"``), fresh searches only
+    (``"search"``) and the default: the same path as the plain-Python reference."""
+    g, start = case
+    ref = reference_tracc(g.cells, start, sweep=sweep)
+    for replan in ("repair", "search", "auto"):
+        r = gridcover.cover(g, start=start, sweep=sweep, replan=replan)
+        assert [tuple(x) for x in r.path.tolist()] == ref, replan
+
+
+@SETTINGS
 @given(grids(max_side=12), st.sampled_from(["nearest", "list"]))
 def test_same_path_as_the_plain_python_reference(case, sweep):
     g, start = case

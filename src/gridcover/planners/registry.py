@@ -222,6 +222,14 @@ register(
                 "sensed (the paper walks to every flow cell)",
                 type=_boolean,
             ),
+            ParamSpec(
+                "replan",
+                "auto",
+                "how a detour is replanned (the same path every way): a D* Lite repair of its "
+                "first search (`repair`), a fresh A* (`search`), or a repair when that search "
+                "labelled 2048 cells or more (`auto`)",
+                choices=("auto", "repair", "search"),
+            ),
         ),
     )
 )

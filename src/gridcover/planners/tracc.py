@@ -53,6 +53,11 @@ The paper leaves these open; each choice is also listed in ``docs/planners.md``.
   start C1 nothing is mirrored.
 * **Walking the flow path.** Like the paper, the agent walks to every flow cell even when
   its whole footprint is already sensed.
+* **How replans are computed** (``replan``; the path is the same every way). A detour's
+  first search is an A*; its replans repair that search with D* Lite
+  (:mod:`gridcover.planners._search.incremental`) when it labelled at least
+  :data:`SEED_MIN` cells (``"auto"``), always (``"repair"``) or never (``"search"``: a
+  fresh A* each time).
 """
 
 from __future__ import annotations
@@ -163,11 +168,15 @@ class TraccState(NamedTuple):
     nflow: int  #: flow cells
     sweep_list: bool  #: the final sweep in the paper's list order (else nearest first)
     skip_sensed: bool
+    seed_min: int  #: the fewest cells a detour's A* labels for its replans to be repairs
 
 
 # the slots of TraccState.st; the last four: the last A* of a detour (its flow cell or -1,
 # from where, its length, the trace length then), for a replan to seed D* Lite from
 _K, _PREV, _PHASE, _U, _INDEXED, _LT, _LS, _LB, _LN = range(9)
+#: ``replan="auto"``: the fewest cells an A* labels for its replans to be D* Lite repairs;
+#: below, a fresh A* is cheaper than seeding (and touches less memory)
+SEED_MIN = 2048
 
 
 @jit_noalloc
@@ -241,10 +250,12 @@ def _flow(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> int:
             m = replan_path(know, h, w, cur, t, ag.path, ag.ctl[0], inc, queue)
             if m < 0:  # unreachable: the plain search collects t's region
                 m = shortest_path(know, h, w, cur, t, s.lab, queue, s.ctr)
-        else:  # the first search for t: the A*, kept for a replan to seed from
+        else:  # the first search for t (or a small one): the A*, kept for a replan to seed from
             before = s.ctr[1]
+            cells = s.ctr[2]
             m = shortest_path(know, h, w, cur, t, s.lab, queue, s.ctr)
-            ok = m > 0 and s.ctr[1] == before + 1  # one A*: not a short case, not the BFS
+            # one A* (not a short case, nor the BFS), and big enough for a repair to pay
+            ok = m > 0 and s.ctr[1] == before + 1 and s.ctr[2] - cells >= s.seed_min
             st[_LT] = t if ok else -1
             st[_LS] = cur
             st[_LB] = m
@@ -322,7 +333,7 @@ def _sweep_nearest(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[
         plan_walk(ag, m, STEP_SWEEP, goal, False)
     out = TraccState(
         s.lab, s.queue, s.ctr, st, fr, s.inc,
-        s.r0, s.flipv, s.fliph, s.nflow, s.sweep_list, s.skip_sensed,
+        s.r0, s.flipv, s.fliph, s.nflow, s.sweep_list, s.skip_sensed, s.seed_min,
     )  # fmt: skip
     return status, out
 
@@ -352,6 +363,7 @@ def _init(h: int, w: int, start: int, params: dict[str, Any]) -> TraccState:
     return TraccState(
         lab, queue, ctr, st, placeholder(), new_incremental(h * w),
         r0, flipv, fliph, nflow, params["sweep"] == "list", bool(params["skip_sensed"]),
+        {"auto": SEED_MIN, "repair": 0, "search": 2**62}[params.get("replan", "auto")],
     )  # fmt: skip
 
 
@@ -369,7 +381,7 @@ def precompile(part: str) -> None:
     ag = new_agent(1, 1, -1, 16)
     ag.path[0] = 0
     ag.ctl[0] = 1
-    s = _init(1, 1, 0, {"sweep": "nearest", "skip_sensed": False})
+    s = _init(1, 1, 0, {"sweep": "nearest", "skip_sensed": False, "replan": "auto"})
     if part == "sweep":
         _sweep_nearest(field, ag, s)
     else:
