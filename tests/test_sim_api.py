@@ -89,7 +89,7 @@ def test_meta_declares_planners_from_the_registry(client):
     assert names == gridcover.planner_names()
     tracc = m["planners"][0]
     kinds = {p["name"]: p["kind"] for p in tracc["params"]}
-    assert kinds == {"sweep": "choice", "skip_sensed": "bool"}
+    assert kinds == {"sweep": "choice", "skip_sensed": "bool", "replan": "choice"}
     assert [s["name"] for s in m["scenarios"]] == gridcover.scenario_names()
     assert set(m["generators"]) == set(GENERATORS)
     assert m["limits"]["max_cells"] == LIMITS.max_cells

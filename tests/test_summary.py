@@ -73,7 +73,7 @@ def test_run_report_of_fig4():
     r, lines = _report(g, "scenario paper-fig4")
     assert _masked(lines) == [
         "map: scenario paper-fig4 (11x11, 113 free, 8 obstacles)",
-        "planner: tracc {'sweep': 'nearest', 'skip_sensed': False}",
+        "planner: tracc {'sweep': 'nearest', 'skip_sensed': False, 'replan': 'auto'}",
         "start: C1 = (0,0) [the map's start]",
         f"traversal (79 cells): {' '.join(r.ids())}",
         "obstacles found (8): C5 C30 C40 C42 C52 C58 C86 C95",
@@ -107,7 +107,7 @@ def test_run_report_frame_and_coarsening():
     assert lines[:3] == [
         "map: tests/data/testmap.yaml (5x5, 11 free, 14 obstacles)",
         "frame: 0.2 m a cell, origin (2.0, 3.0, 1.0) (coarsened 2x2)",
-        "planner: tracc {'sweep': 'nearest', 'skip_sensed': False}",
+        "planner: tracc {'sweep': 'nearest', 'skip_sensed': False, 'replan': 'auto'}",
     ]
     assert lines[5] == "obstacles found (10): C1 C4 C6 C9 C11 C14 C17 C19 C22 C24"
     assert lines[6] == "not scanned (7, 0 blocked): C5 C10 C15 C16 C20 C21 C25"
