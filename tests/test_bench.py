@@ -137,11 +137,13 @@ def test_the_which_planner_table_counts_wins_against_complete_runs_only(tmp_path
             ("a.map", "spiral-stc", 50, 0.4, 0.1),  # fewer moves, but incomplete
             ("b.map", "bsa", 20_000, 1.0, 0.01),
             ("b.map", "tracc", 22_000, 1.0, 0.044),
+            ("c.map", "bsa", 0, 1.0, 0.0),  # the start alone senses everything
+            ("c.map", "tracc", 0, 1.0, 0.0),
         ],
     )
-    assert "## Which planner" in text and "Over the 2 maps" in text
-    assert "| tracc | 2/2 | 111.20 | 1/2 | 1.10 (b.map) | 2.00 s (a.map) | 2.00 |" in text
-    assert "| bsa | 2/2 | 101.50 | 1/2 | 1.25 (a.map) | 0.50 s (a.map) | 0.50 |" in text
+    assert "## Which planner" in text and "Over the 3 maps" in text
+    assert "| tracc | 3/3 | 2.40 | 2/3 | 1.10 (b.map) | 2.00 s (a.map) | 2.00 |" in text
+    assert "| bsa | 3/3 | 3.00 | 2/3 | 1.25 (a.map) | 0.50 s (a.map) | 0.50 |" in text
     assert "| spiral-stc | 0/1 | nan | 0/1 | nan (-) |" in text
 
 

@@ -44,6 +44,13 @@ def _complete(r: dict[str, Any]) -> bool:
     return bool(r["verified"] and r["coverage"] >= 0.999999)
 
 
+def _over(moves: int, best: int) -> float:
+    """``moves`` against the fewest, ``best`` — which is 0 where the start alone senses all."""
+    if best:
+        return moves / best
+    return 1.0 if moves == 0 else float("inf")
+
+
 def _choice(rows: list[dict[str, Any]]) -> list[str]:
     """The table a user picking a planner reads: on each map (and start) the fewest moves of
     the runs that sensed everything, and how each planner does against it."""
@@ -73,7 +80,7 @@ def _choice(rows: list[dict[str, Any]]) -> list[str]:
         done = [r for r in mine if _complete(r)]
         wins = sum(r["moves"] <= best[(r["map"], r["start"])] for r in done)
         worst = max(
-            ((r["moves"] / best[(r["map"], r["start"])], Path(r["map"]).name) for r in done),
+            ((_over(r["moves"], best[(r["map"], r["start"])]), Path(r["map"]).name) for r in done),
             default=(float("nan"), "-"),
         )
         slow = max(mine, key=lambda r: r["cpu_seconds"])
