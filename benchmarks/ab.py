@@ -69,7 +69,9 @@ def cases(full: bool) -> list[tuple[str, str, dict[str, object]]]:
     out.append(("tracc", "gen:rooms:1000", {"skip_sensed": True}))
     if full:
         out += [("tracc", f, {}) for f in real[1:]]
-    for p in ("boustrophedon", "bsa", "lsp", "lssp", "ccdstar", "spiral-stc", "spiral-stc-full"):
+    planners = ("tracc-plus", "boustrophedon", "bsa", "lsp", "lssp", "ccdstar", "spiral-stc",
+                "spiral-stc-full")
+    for p in planners:
         out += [(p, f, {}) for f in QUICK + (real if full else real[:1])]
     return out
 

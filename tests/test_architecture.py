@@ -48,8 +48,10 @@ RULES: dict[str, set[str]] = {
     "bench.maps": {"errors", "generate", "grid", "io"},
     "bench.pictures": set(),
     "bench.report": {"bench.pictures", "grid", "planners.__init__", "planners.registry"},
-    "bench.run": {"__init__", "bench", "errors", "generate", "grid", "planners.__init__"},
-    "reproduce": {"__init__", "generate", "planners.__init__", "planners.registry"},
+    "bench.run": {
+        "__init__", "bench", "errors", "generate", "grid", "metrics", "planners.__init__",
+    },
+    "reproduce": {"__init__", "generate", "metrics", "planners.__init__", "planners.registry"},
     "web": {"__init__", "api", "errors", "generate", "grid", "io", "planners.__init__",
             "planners.registry", "result", "scenarios", "web"},
     "cli": {"*"},

@@ -29,7 +29,14 @@ from numpy.typing import NDArray
 from gridcover._jit import jit, jit_noalloc
 from gridcover.grid import FREE, OBSTACLE, OUTSIDE
 
-__all__ = ["Summary", "footprint_mask", "precompile", "sensable_mask", "summarise"]
+__all__ = ["Summary", "footprint_mask", "precompile", "sensable_mask", "sensing_bound", "summarise"]
+
+
+def sensing_bound(sensable: int) -> int:
+    """The sensing lower bound ⌈(N−5)/3⌉ on the moves that sense ``N`` cells with the cross
+    (the start senses up to 5, a move at most 3 more); 0 for ``N`` ≤ 5."""
+    return max(0, -(-(sensable - 5) // 3))
+
 
 _OBST = OBSTACLE
 _OUT = OUTSIDE

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import gridcover
 import gridcover.generate as G
+from gridcover.metrics import sensing_bound
 from gridcover.planners import PLANNERS
 
 __all__ = ["TABLE1", "reproduce"]
@@ -67,8 +68,7 @@ def _plus_rows() -> list[str]:
             r = gridcover.cover(g, start=start, planner=name)
             ok = gridcover.verify(g, r).ok and r.metrics["coverage"] >= 1.0
             moves.append(r.metrics["moves"] if ok else -1)
-        bound = max(1, -(-(r.metrics["sensable"] - 5) // 3))
-        return bound, moves[0], moves[1]
+        return max(1, sensing_bound(r.metrics["sensable"])), moves[0], moves[1]
 
     for name in ("paper-fig2", "paper-fig3", "paper-fig4", "paper-fig5"):
         out.append(row(f"`{name}`", [run(gridcover.get_scenario(name).grid(), (0, 0))]))
@@ -156,7 +156,7 @@ def reproduce(out: str | Path) -> Path:
                 cov.append(r.metrics["coverage"])
                 per_field.setdefault(field, []).append(r.metrics["coverage"])
                 vcov.append(r.metrics["visit_coverage"])
-                bound = max(1, -(-(r.metrics["sensable"] - 5) // 3))
+                bound = max(1, sensing_bound(r.metrics["sensable"]))
                 ratio.append(r.metrics["moves"] / bound)
         if min(cov) < 1.0:
             incomplete.append((name, statistics.mean(cov)))

@@ -18,7 +18,6 @@ from __future__ import annotations
 import csv
 import itertools
 import json
-import math
 import os
 import time
 from collections.abc import Callable
@@ -31,6 +30,7 @@ from gridcover.bench.maps import MapSpec, expand_maps, load_spec, starts_for
 from gridcover.bench.report import write_report
 from gridcover.errors import GridcoverError
 from gridcover.grid import Grid
+from gridcover.metrics import sensing_bound
 
 __all__ = ["BENCH_SCHEMA", "COLUMNS", "bench"]
 
@@ -138,7 +138,7 @@ def _run_one(
         "verified": v.ok,
         "status": r.status,
         "cpu_seconds": f"{cpu:.4f}",
-        "bound_sense": max(0, math.ceil((m["sensable"] - 5) / 3)),
+        "bound_sense": sensing_bound(m["sensable"]),
         "bound_visit": max(0, free_comp - 1),
         "source": spec.source,
     }

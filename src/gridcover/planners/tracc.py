@@ -83,6 +83,8 @@ from gridcover.planners._frontier import (
 )
 from gridcover.planners._search.incremental import (
     Incremental,
+    expanded,
+    goal,
     new_incremental,
     replan_path,
     seed_from_search,
@@ -243,8 +245,8 @@ def _flow(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> int:
                 st[_K] = k
             continue
         inc = s.inc
-        if t == st[_LT] or inc.ctl[0] == t:  # a replan: D* Lite repairs the last search
-            if inc.ctl[0] != t:
+        if t == st[_LT] or goal(inc) == t:  # a replan: D* Lite repairs the last search
+            if goal(inc) != t:
                 seed_from_search(inc, h, w, t, st[_LS], st[_LB], s.ctr[0], st[_LN], s.lab, queue)
             st[_LT] = -1
             m = replan_path(know, h, w, cur, t, ag.path, ag.ctl[0], inc, queue)
@@ -423,7 +425,7 @@ KERNEL = Kernel(
     stats=lambda s: {
         "searches": int(s.ctr[1]),
         "labelled": int(s.ctr[2]),
-        "detour_expanded": int(s.inc.ctl[6]),
+        "detour_expanded": expanded(s.inc),
     },
     warm=warm,
 )

@@ -97,20 +97,26 @@ class PlusState(NamedTuple):
 
 
 @jit_noalloc
-def _gain(know: NDArray[np.uint8], h: int, w: int, i: int) -> int:
-    """Unknown cells in ``i``'s footprint (itself and its in-grid 4-neighbours)."""
+def _open_unknown(know: NDArray[np.uint8], h: int, w: int, i: int) -> int:
+    """How many of ``i``'s in-grid 4-neighbours are unknown (0: an enclosed hole)."""
     r = i // w
     c = i - r * w
-    g = 1 if know[i] == _UNKNOWN else 0
+    k = 0
     if r > 0 and know[i - w] == _UNKNOWN:
-        g += 1
+        k += 1
     if c > 0 and know[i - 1] == _UNKNOWN:
-        g += 1
+        k += 1
     if c < w - 1 and know[i + 1] == _UNKNOWN:
-        g += 1
+        k += 1
     if r < h - 1 and know[i + w] == _UNKNOWN:
-        g += 1
-    return g
+        k += 1
+    return k
+
+
+@jit_noalloc
+def _gain(know: NDArray[np.uint8], h: int, w: int, i: int) -> int:
+    """Unknown cells in ``i``'s footprint (itself and its in-grid 4-neighbours)."""
+    return (1 if know[i] == _UNKNOWN else 0) + _open_unknown(know, h, w, i)
 
 
 @jit_noalloc
@@ -159,23 +165,6 @@ def _unknown_along(know: NDArray[np.uint8], h: int, w: int, i: int, heading: int
             break
         total += _gain(know, h, w, x)
     return total
-
-
-@jit_noalloc
-def _open_unknown(know: NDArray[np.uint8], h: int, w: int, i: int) -> int:
-    """How many of ``i``'s in-grid 4-neighbours are unknown (0: an enclosed hole)."""
-    r = i // w
-    c = i - r * w
-    k = 0
-    if r > 0 and know[i - w] == _UNKNOWN:
-        k += 1
-    if c > 0 and know[i - 1] == _UNKNOWN:
-        k += 1
-    if c < w - 1 and know[i + 1] == _UNKNOWN:
-        k += 1
-    if r < h - 1 and know[i + w] == _UNKNOWN:
-        k += 1
-    return k
 
 
 @jit_noalloc

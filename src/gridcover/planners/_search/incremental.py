@@ -37,7 +37,7 @@ from gridcover._jit import jit_noalloc
 from gridcover.motion import neighbour_rc
 from gridcover.planners._search.scratch import passable
 
-__all__ = ["Incremental", "new_incremental", "replan_path", "seed_from_search"]
+__all__ = ["Incremental", "expanded", "goal", "new_incremental", "replan_path", "seed_from_search"]
 
 _INF = 2147483647
 _GOAL, _SIZE, _TOUCHED, _KM, _LAST, _SYNCED, _EXPANDED = range(7)
@@ -70,6 +70,17 @@ def new_incremental(n: int) -> Incremental:
         np.zeros(n, np.uint8),
         ctl,
     )
+
+
+@jit_noalloc
+def goal(s: Incremental) -> int:
+    """The goal the state is for (-1: none yet)."""
+    return int(s.ctl[_GOAL])
+
+
+def expanded(s: Incremental) -> int:
+    """Cells expanded by all the searches so far (a counter for the run's stats)."""
+    return int(s.ctl[_EXPANDED])
 
 
 @jit_noalloc
@@ -280,22 +291,18 @@ def replan_path(
             _push_or_update(s, u, new)
             continue
         ctl[_EXPANDED] += 1
-        ur = u // w
-        uc = u - ur * w
-        if (s.g[u] == 0 and s.rhs[u] != 0) or (s.rhs[u] != 0 and s.g[u] > s.rhs[u]):
+        if s.rhs[u] != 0 and (s.g[u] == 0 or s.g[u] > s.rhs[u]):  # overconsistent
             s.g[u] = s.rhs[u]
             _remove(s, u)
-            for k in range(4):
-                j = neighbour_rc(h, w, u, ur, uc, k)
-                if j >= 0 and passable(know, j):
-                    _update(s, know, h, w, j, sr, sc)
-        else:
+        else:  # underconsistent: forget its distance, and queue it again if need be
             s.g[u] = 0
             _update(s, know, h, w, u, sr, sc)
-            for k in range(4):
-                j = neighbour_rc(h, w, u, ur, uc, k)
-                if j >= 0 and passable(know, j):
-                    _update(s, know, h, w, j, sr, sc)
+        ur = u // w
+        uc = u - ur * w
+        for k in range(4):
+            j = neighbour_rc(h, w, u, ur, uc, k)
+            if j >= 0 and passable(know, j):
+                _update(s, know, h, w, j, sr, sc)
     if s.g[src] == 0:
         return -1
     length = int(s.g[src] - 1)
