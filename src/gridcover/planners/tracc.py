@@ -376,8 +376,9 @@ def _progress(ag: Agent, s: TraccState) -> tuple[str, int, int | None]:
 
 
 def precompile(part: str) -> None:
-    """Compile (and cache on disk) one part of the kernel: ``"sweep"`` or ``"flow"``, with
-    exactly the types of a real run."""
+    """Compile (and cache on disk) one part of the kernel: ``"sweep"``, ``"flow"`` or
+    ``"resume"`` (the whole kernel, which loads the other two from the cache if they are
+    there), with exactly the types of a real run."""
     field = np.zeros(1, np.uint8)
     field.setflags(write=False)  # a Grid's cells are read-only, and numba types them apart
     ag = new_agent(1, 1, -1, 16)
@@ -386,6 +387,8 @@ def precompile(part: str) -> None:
     s = _init(1, 1, 0, {"sweep": "nearest", "skip_sensed": False, "replan": "auto"})
     if part == "sweep":
         _sweep_nearest(field, ag, s)
+    elif part == "resume":
+        _resume(field, ag, s)
     else:
         _flow(field, ag, s)
 
@@ -394,7 +397,8 @@ def warm(also: Callable[[], None] | None = None) -> None:
     """Make sure the compiled kernel is ready, compiling on both cores when the disk cache
     is empty (the first run after an install): a helper process compiles and caches the
     sweep while this one compiles the flow phase, then ``also()`` (the simulator's own
-    kernels). Safe if the helper fails: whatever is not cached is compiled here."""
+    kernels); the helper then compiles the whole kernel from the two cached phases. Safe
+    if the helper fails: whatever is not cached is compiled here."""
     try:
         cold = not os.path.exists(_resume._cache._cache_file._index_path)  # type: ignore[attr-defined]
     except AttributeError:  # numba internals moved: just compile here
@@ -402,7 +406,12 @@ def warm(also: Callable[[], None] | None = None) -> None:
     if not cold:
         return
     helper = subprocess.Popen(
-        [sys.executable, "-c", "from gridcover.planners import tracc; tracc.precompile('sweep')"],
+        [
+            sys.executable,
+            "-c",
+            "from gridcover.planners import tracc; "
+            "tracc.precompile('sweep'); tracc.precompile('resume')",
+        ],
         stdin=subprocess.DEVNULL,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
