@@ -17,7 +17,7 @@ heuristic is consistent), so the walk that takes, at each step, the first neighb
 tie order whose distance is one less is the path the other searches give. The golden paths
 and the plain-Python reference (``tests/reference_tracc.py``) check this on every change.
 
-State (:class:`Incremental`), allocated once per run with numpy's ``zeros`` (``calloc``: a
+State (:class:`Incremental`), allocated once per run in anonymous memory maps (a
 page costs nothing until a search touches it): ``g`` and ``rhs`` store distance + 1 (0: not
 reached, i.e. infinite), ``pos`` the heap index + 1 of a queued cell (0: not queued), the
 binary heap of keys and cells, ``touched`` the cells given a value since the goal was set
@@ -28,7 +28,8 @@ size, touched count, km, last start, trace length synced, cells expanded]``.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+import mmap
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -56,18 +57,26 @@ class Incremental(NamedTuple):
     ctl: NDArray[np.int64]
 
 
+def _untouched_zeros(n: int, dtype: type) -> NDArray[Any]:
+    """``n`` zeros in their own anonymous memory map: no page is touched (nor counted in the
+    process's memory) until a search writes on it. ``np.zeros`` gives that only while the
+    allocator hands large blocks to ``mmap``; once it reuses freed memory it clears it."""
+    size = max(1, n) * np.dtype(dtype).itemsize
+    return np.frombuffer(mmap.mmap(-1, size), dtype=dtype, count=n)
+
+
 def new_incremental(n: int) -> Incremental:
     """The state for a grid of ``n`` cells, with no goal yet."""
     ctl = np.zeros(8, np.int64)
     ctl[_GOAL] = -1
     return Incremental(
-        np.zeros(n, np.int32),
-        np.zeros(n, np.int32),
-        np.zeros(n, np.int32),
-        np.zeros(n + 1, np.int64),
-        np.zeros(n + 1, np.int32),
-        np.zeros(n, np.int32),
-        np.zeros(n, np.uint8),
+        _untouched_zeros(n, np.int32),
+        _untouched_zeros(n, np.int32),
+        _untouched_zeros(n, np.int32),
+        _untouched_zeros(n + 1, np.int64),
+        _untouched_zeros(n + 1, np.int32),
+        _untouched_zeros(n, np.int32),
+        _untouched_zeros(n, np.uint8),
         ctl,
     )
 
