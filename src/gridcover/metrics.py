@@ -3,8 +3,14 @@
 :func:`summarise` does it in a few compiled passes with one byte of flags per cell (plus a
 BFS queue for the start's component), so it scales with the grid like the run itself.
 
-* ``moves`` — steps taken (path cells − 1).
-* ``turns`` — changes of heading between consecutive moves (a U-turn counts once).
+* ``moves`` — steps taken (path cells − 1), a diagonal step counting one.
+* ``length`` — the path's length in cells: a step to a 4-neighbour counts 1, a diagonal
+  step √2 (so ``length == moves`` for a 4-connected path).
+* ``turns`` — by the run's motion model (``summarise(..., motion=)``): with 4, the number of
+  heading changes between consecutive moves, a 90° turn and a U-turn each counting one;
+  with 8, the total heading change in 45° units (45° = 1, 90° = 2, 135° = 3, a U-turn 4).
+  The unit is not 360°/motion for motion 4 (a U-turn would be 2): it is the count as the
+  paper's turns were always counted.
 * ``visited`` — distinct cells entered; ``revisits`` = path cells − visited.
 * ``sensed`` — cells inside the area (not *outside*) in the sensor footprint of the path
   (with line of sight, only the cells the path saw).
@@ -18,8 +24,8 @@ BFS queue for the start's component), so it scales with the grid like the run it
   they are not listed as *unsensed*.
 * ``flow_redundancy`` — the paper's Rr: the share of sensed cells lying in the footprint of
   two or more *lanes*, a lane being a maximal run of two or more path cells moving
-  horizontally in one direction. See ``docs/metrics.md`` for why this reading of
-  Rr = Uc/Cc gives the paper's 45.45 %.
+  horizontally in one direction (a diagonal step is not horizontal: it ends a lane). See
+  ``docs/metrics.md`` for why this reading of Rr = Uc/Cc gives the paper's 45.45 %.
 * ``seconds`` — wall time of the planner's run (not of metrics or output).
 
 The sensor (:mod:`gridcover.sensors`) changes ``sensed``, ``sensable`` (so ``coverage``),
@@ -28,10 +34,17 @@ the sensor — a lane's footprint is its row and the rows beside it, and the sha
 cells the cross would have sensed — so a path has one Rr. A *blocked* cell stays an unsensed
 cell whose four neighbours are sensed unsafe cells (sensed by the run's sensor). The cross
 has its own passes; the general ones loop over the sensor's offset and ray tables.
+
+Motion 8 (diagonal steps without corner cutting) changes ``length`` and ``turns`` only:
+the footprints are of the cells the path enters, whatever the step between them, and the
+start's component is the same 4-connected one (a diagonal step between free cells whose
+two side cells are free has the 4-connected way round through either side, so both models
+reach the same cells).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -39,17 +52,33 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gridcover._jit import jit, jit_noalloc
+from gridcover.errors import InvalidParameterError
 from gridcover.grid import FREE, OBSTACLE, OUTSIDE
 from gridcover.sensors import Sensor, parse_sensor
 
 __all__ = ["Summary", "footprint_mask", "precompile", "sensable_mask", "sensing_bound", "summarise"]
 
 
-#: The steps of each motion model, up to sign (footprints are symmetric).
+#: The steps of each motion model, up to sign (|F ∖ (F + d)| = |F ∖ (F − d)| for any
+#: footprint F: shifting F ∩ (F − d) by d gives (F + d) ∩ F).
 _STEPS: dict[int, tuple[tuple[int, int], ...]] = {
     4: ((0, 1), (1, 0)),
     8: ((0, 1), (1, 0), (1, 1), (1, -1)),
 }
+#: The motion models the metrics know: 4 (cardinal steps), 8 (diagonal steps too).
+_MOTIONS = (4, 8)
+_SQRT2 = math.sqrt(2.0)
+
+
+def _check_motion(motion: object) -> int:
+    """``motion`` as an int, or a one-line InvalidParameterError naming the valid values."""
+    if isinstance(motion, (int, np.integer)) and not isinstance(motion, bool):
+        m = int(motion)
+        if m in _MOTIONS:
+            return m
+    raise InvalidParameterError(
+        f"unknown motion {motion!r}: use 4 (cardinal steps) or 8 (also diagonal steps)"
+    )
 
 
 def sensing_bound(sensable: int, sensor: Sensor | str | None = None, motion: int = 4) -> int:
@@ -65,8 +94,7 @@ def sensing_bound(sensable: int, sensor: Sensor | str | None = None, motion: int
     new cells, the union never grows by more).
     """
     s = parse_sensor(sensor)
-    if motion not in _STEPS:
-        raise ValueError(f"motion must be 4 or 8, not {motion!r}")
+    motion = _check_motion(motion)
     f = int(s.offsets.shape[0])
     m = s.most_new(_STEPS[motion])
     return max(0, -(-(sensable - f) // m))
@@ -109,48 +137,79 @@ def _lane_bump(fl: NDArray[np.uint8], i: int) -> None:
 
 
 @jit_noalloc
-def _path_pass(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8]) -> tuple[int, int]:
-    """Flags visited/sensed/lane bits; returns ``(turns, visited)``.
+def _path_pass(
+    path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8]
+) -> tuple[int, int, int, int, float]:
+    """Flags visited/sensed/lane bits; returns ``(turns, visited, diagonal, jumps,
+    jump_length)``: ``turns`` as motion 4 counts them (the changes of step), the diagonal
+    steps, and the steps to no neighbour (which the verifier rejects) with their total
+    Euclidean length.
 
-    One pass; the row and column are carried along (a step changes them by one), so there
-    is no division per step. Steps that are not to a 4-neighbour (which the verifier would
-    reject) are handled by recomputing the row and column.
+    One pass; the row and column are carried along (a step changes them by at most one), so
+    there is no division per step. A flat step decodes to a neighbour only when the column
+    it implies is on the grid (on a grid two wide a flat +1 from the last column is a
+    diagonal step; on a wider one, a jump to the next row); any other step recomputes the
+    row and column. A lane is a run of steps along the row (column ±1) in one direction.
     """
     n = path.shape[0]
     visited = 0
     turns = 0
+    diagonal = 0
+    jumps = 0
+    jump_length = 0.0
     i = path[0]
     r = i // w
     c = i - r * w
     prev_d = 0
-    prev_horizontal = False
-    horizontal = False
-    run_start = 0  # index where the current horizontal run started
+    prev_hd = 0  # the previous step along the row: +1, -1, or 0 (not along the row)
+    run_start = 0  # index where the current run along the row started
     for q in range(n):
         i = path[q]
         if q > 0:
             d = i - path[q - 1]
+            hd = 0
             if d == w:  # vertical first: on a one-column grid d == w == 1
                 r += 1
             elif d == -w:
                 r -= 1
-            elif d == 1:
+            elif d == 1 and c < w - 1:
                 c += 1
-            elif d == -1:
+                hd = 1
+            elif d == -1 and c > 0:
                 c -= 1
-            else:
+                hd = -1
+            elif d == w + 1 and c < w - 1:
+                r += 1
+                c += 1
+                diagonal += 1
+            elif d == w - 1 and c > 0:
+                r += 1
+                c -= 1
+                diagonal += 1
+            elif d == 1 - w and c < w - 1:
+                r -= 1
+                c += 1
+                diagonal += 1
+            elif d == -1 - w and c > 0:
+                r -= 1
+                c -= 1
+                diagonal += 1
+            else:  # not a step to a neighbour
+                pr = r
+                pc = c
                 r = i // w
                 c = i - r * w
+                jumps += 1
+                jump_length += np.sqrt(float((r - pr) ** 2 + (c - pc) ** 2))
             if q > 1 and d != prev_d:
                 turns += 1
-            horizontal = w > 1 and (d == 1 or d == -1)
-            # a horizontal run in one direction ends where the direction changes
-            if d != prev_d or not horizontal:
-                if q - 1 > run_start and prev_horizontal:
+            # a run along the row in one direction ends where the direction changes
+            if hd != prev_hd or hd == 0:
+                if q - 1 > run_start and prev_hd != 0:
                     _lane(path, run_start, q - 1, h, w, fl)
                 run_start = q - 1
             prev_d = d
-            prev_horizontal = horizontal
+            prev_hd = hd
         f = fl[i]
         if f & _VISITED == 0:
             fl[i] = f | _VISITED | _SENSED
@@ -163,9 +222,48 @@ def _path_pass(path: NDArray[np.int32], h: int, w: int, fl: NDArray[np.uint8]) -
                 fl[i + 1] |= _SENSED
             if r < h - 1:
                 fl[i + w] |= _SENSED
-    if n - 1 > run_start and prev_horizontal:
+    if n - 1 > run_start and prev_hd != 0:
         _lane(path, run_start, n - 1, h, w, fl)
-    return turns, visited
+    return turns, visited, diagonal, jumps, jump_length
+
+
+@jit_noalloc
+def _heading8(dr: int, dc: int) -> int:
+    """The heading of a step by the signs of its row and column change, in 45° units
+    clockwise from east (0 east, 1 south-east, 2 south, … 7 north-east); -1 for no change."""
+    if dr == 0:
+        if dc == 0:
+            return -1
+        return 0 if dc > 0 else 4
+    if dr > 0:
+        return 2 if dc == 0 else (1 if dc > 0 else 3)
+    return 6 if dc == 0 else (7 if dc > 0 else 5)
+
+
+@jit_noalloc
+def _turns8(path: NDArray[np.int32], w: int) -> int:
+    """Motion 8's ``turns``: the total heading change between consecutive steps in 45°
+    units (a step's heading by the signs of its row and column change; a step that stays
+    put has none and is skipped)."""
+    turns = 0
+    prev = -1
+    i = path[0]
+    r = i // w
+    c = i - r * w
+    for q in range(1, path.shape[0]):
+        i = path[q]
+        pr = r
+        pc = c
+        r = i // w
+        c = i - r * w
+        head = _heading8(r - pr, c - pc)
+        if head < 0:
+            continue
+        if prev >= 0:
+            t = abs(head - prev)
+            turns += 8 - t if t > 4 else t
+        prev = head
+    return turns
 
 
 @jit_noalloc
@@ -510,6 +608,7 @@ def summarise(
     seconds: float,
     passable: NDArray[np.bool_] | None = None,
     sensor: Sensor | str | None = None,
+    motion: int = 4,
 ) -> Summary:
     """Metrics (see the module docstring) and the obstacles found, unsensed and blocked cells.
 
@@ -517,13 +616,19 @@ def summarise(
     (a run with clearance, :mod:`gridcover.clearance`); the start's component is made of them.
     ``sensor``: the run's sensor, a :class:`~gridcover.sensors.Sensor` or its spec (``None``:
     the cross); with line of sight, what is in sight is decided on ``truth``.
+    ``motion``: the run's motion model, 4 or 8; it decides how ``turns`` counts (the module
+    docstring). A bad one raises
+    :class:`~gridcover.errors.InvalidParameterError`.
     """
+    motion = _check_motion(motion)
     h, w = truth.shape
     t = np.ascontiguousarray(truth).reshape(-1)
     path = np.ascontiguousarray(flat_path, dtype=np.int32)
     tables = _tables(sensor, h, w)
     fl = np.zeros(h * w, np.uint8)
-    turns, visited = _path_pass(path, h, w, fl)
+    turns, visited, diagonal, jumps, jump_length = _path_pass(path, h, w, fl)
+    if motion == 8:
+        turns = _turns8(path, w)
     comp = _component(t, h, w, start[0] * w + start[1], fl, passable)
     cross_sensed = -1
     if tables is None:
@@ -538,8 +643,10 @@ def summarise(
     n = int(path.shape[0])
     if cross_sensed < 0:
         cross_sensed = sensed
+    straight = n - 1 - int(diagonal) - int(jumps)
     metrics = {
         "moves": n - 1,
+        "length": straight + int(diagonal) * _SQRT2 + float(jump_length),
         "turns": int(turns),
         "visited": int(visited),
         "revisits": n - int(visited),
