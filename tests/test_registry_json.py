@@ -13,8 +13,10 @@ def test_every_declaration_is_json_with_the_documented_keys():
     for spec in PLANNERS.values():
         d = spec.to_dict()
         assert json.loads(json.dumps(d)) == d
-        assert list(d) == ["name", "summary", "citation", "online", "goal", "params"]
+        keys = ["name", "summary", "citation", "online", "goal", "sensors", "motions", "params"]
+        assert list(d) == keys
         assert (d["name"], d["online"], d["goal"]) == (spec.name, spec.online, spec.goal)
+        assert (d["sensors"], d["motions"]) == (list(spec.sensors), list(spec.motions))
         for p, pd in zip(spec.params, d["params"], strict=True):
             assert pd == p.to_dict()
             assert list(pd) == ["name", "kind", "default", "help", "choices", "low", "high"]

@@ -27,6 +27,7 @@ def cover(
     end: Cell | None = None,
     end_xy: tuple[float, float] | None = None,
     sensor: str | None = None,
+    motion: int | str | None = None,
     **params: Any,
 ) -> CoverageResult:
     """Cover ``grid`` from ``start`` with ``planner`` and return the result.
@@ -59,6 +60,10 @@ def cover(
     sensor
         The sensor model (:func:`gridcover.sensors.parse_sensor`): ``cross`` (default, the
         paper's), ``square``, ``square:R``, ``disc:R``, each with an optional ``:los``.
+    motion
+        The motion model (:mod:`gridcover.motion`): ``4`` (default, the paper's cardinal
+        steps) or ``8`` (diagonal steps too, never cutting a corner; planned walks take
+        diagonal shortcuts through known free cells).
     end
         An end point (a dock): once the planner is done, the path goes on to it by the
         shortest known-safe path (step kind :data:`~gridcover.trace.STEP_DOCK`).
@@ -76,9 +81,20 @@ def cover(
     spec = get_planner(planner)
     values = spec.resolve_params(params)
     sens = spec.check_sensor(sensor)
+    mot = spec.check_motion(motion)
     s, e, r = resolve_ends(g, start, start_xy, end, end_xy, robot_radius)
     return simulate(
-        spec.load(), spec.name, g, s, values, budget, progress, clearance=r, end=e, sensor=sens
+        spec.load(),
+        spec.name,
+        g,
+        s,
+        values,
+        budget,
+        progress,
+        clearance=r,
+        end=e,
+        sensor=sens,
+        motion=mot,
     )
 
 

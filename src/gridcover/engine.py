@@ -57,6 +57,7 @@ def simulate(
     clearance: float = 0.0,
     end: Cell | None = None,
     sensor: Any = None,
+    motion: int = 4,
 ) -> CoverageResult:
     """Run ``kernel`` (the planner called ``name``, with its resolved ``params``) on ``grid``
     from ``start`` and build the result.
@@ -67,7 +68,8 @@ def simulate(
     ``clearance`` (cells, :mod:`gridcover.clearance`): the robot's centre keeps this far from
     every obstacle. ``end``: once the planner is done, the agent goes on to this cell by the
     shortest known-safe path (:mod:`gridcover.planners._dock`). ``sensor``: a
-    :class:`~gridcover.sensors.Sensor` or its spec (``None``: the cross).
+    :class:`~gridcover.sensors.Sensor` or its spec (``None``: the cross). ``motion``: 4 or 8
+    (:mod:`gridcover.motion`).
     """
     h, w = grid.shape
     sens = parse_sensor(sensor).capped(h, w)
@@ -100,7 +102,18 @@ def simulate(
     t0 = time.perf_counter()
     s = start[0] * w + start[1]
     raw = drive(
-        kernel, truth, h, w, s, params, lim, progress, on_pause=on_pause, then=then, sensor=sens
+        kernel,
+        truth,
+        h,
+        w,
+        s,
+        params,
+        lim,
+        progress,
+        on_pause=on_pause,
+        then=then,
+        sensor=sens,
+        motion=motion,
     )
     seconds = time.perf_counter() - t0
     if progress is not None:
@@ -116,4 +129,5 @@ def simulate(
         clearance=clearance,
         end=end,
         sensor=sens,
+        motion=motion,
     )

@@ -1,7 +1,13 @@
-"""How the agent moves on the grid: the one direction table, shared by every planner.
+"""How the agent moves on the grid: the motion models and the one direction table.
 
-A move goes to one of the four cardinal neighbours (the paper's motion). Two conventions
-name them, and both are defined here once:
+**Motion models** (:func:`parse_motion`): ``4``, the paper's, a move goes to one of the four
+cardinal neighbours; ``8``, a move may also go to a diagonal neighbour, but only when both
+cells beside the diagonal are known free (no corner cutting, as MovingAI's octile maps
+define it). A diagonal move counts as one move and √2 of length. Without
+corner cutting every diagonal step has a 4-connected way round it, so both models reach
+the same cells; motion 8 only makes the way shorter.
+
+Two conventions name the cardinal neighbours, and both are defined here once:
 
 * **Headings**, for planners that keep one (the spirals, LSSP's turns): clockwise from east,
   :data:`EAST` = 0 (the grid's +column), :data:`SOUTH` = 1 (+row), :data:`WEST` = 2,
@@ -22,19 +28,48 @@ __all__ = [
     "DC",
     "DR",
     "EAST",
+    "MOTIONS",
     "NORTH",
     "SOUTH",
     "TIE_DC",
     "TIE_DR",
     "TIE_ORDER",
     "WEST",
+    "diagonal_sides",
     "heading_of",
     "is_step",
     "neighbour",
     "neighbour4",
     "neighbour_rc",
     "offset",
+    "parse_motion",
 ]
+
+#: The motion models: 4 (cardinal steps) and 8 (also diagonal steps, no corner cutting).
+MOTIONS = (4, 8)
+
+
+def parse_motion(value: object) -> int:
+    """The motion model ``value`` (``4``, ``8``, or their strings; ``None``: 4), or a
+    one-line :class:`~gridcover.errors.InvalidParameterError` naming the valid values.
+
+    >>> parse_motion("8"), parse_motion(None)
+    (8, 4)
+    """
+    from gridcover.errors import InvalidParameterError
+
+    if value is None:
+        return 4
+    try:
+        m = int(str(value).strip()) if not isinstance(value, bool) else -1
+    except ValueError:
+        m = -1
+    if m not in MOTIONS:
+        raise InvalidParameterError(
+            f"unknown motion {value!r}: use 4 (cardinal steps) or 8 (also diagonal steps)"
+        )
+    return m
+
 
 EAST = 0
 SOUTH = 1
@@ -120,3 +155,17 @@ def is_step(w: int, frm: int, to: int) -> bool:
     """Whether ``to`` is a 4-neighbour of ``frm`` (both on a grid ``w`` cells wide)."""
     d = to - frm
     return bool(d == w or d == -w or (d == 1 and to % w != 0) or (d == -1 and frm % w != 0))
+
+
+@jit_noalloc
+def diagonal_sides(w: int, frm: int, to: int) -> tuple[int, int]:
+    """The two cells beside the step from ``frm`` to ``to`` when it is a diagonal step (its
+    row and its column each change by one), else ``(-1, -1)``. ``(frm's row, to's column)``
+    first, then ``(to's row, frm's column)``."""
+    rf = frm // w
+    rt = to // w
+    dr = rt - rf
+    dc = (to - rt * w) - (frm - rf * w)
+    if (dr == 1 or dr == -1) and (dc == 1 or dc == -1):
+        return frm + dc, frm + dr * w
+    return -1, -1

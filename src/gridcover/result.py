@@ -3,7 +3,8 @@
 JSON contract ``gridcover.result/1`` (documented in ``docs/formats.md``)::
 
     {"schema": "gridcover.result/1", "planner": str, "params": {...}, "start": [r, c],
-     "grid": {"height": H, "width": W}, "sensor": spec, "clearance": cells,
+     "grid": {"height": H, "width": W}, "sensor": spec, "motion": 4 | 8,
+     "clearance": cells,
      "end_point": [r, c] | null,
      "path": [[r, c], ...], "step_kinds": [k, ...],
      "obstacles_found": [[r, c], ...], "unsensed": [[r, c], ...], "blocked": [[r, c], ...],
@@ -70,6 +71,9 @@ class CoverageResult:
         lies within it of an obstacle's. 0: none.
     sensor
         The sensor's spec (:func:`gridcover.sensors.parse_sensor`), ``cross`` by default.
+    motion
+        The motion model (:mod:`gridcover.motion`): 4 (cardinal steps, the default) or 8
+        (diagonal steps too, never cutting a corner).
     end_point
         The end point the path was asked to finish on (``cover(..., end=)``), or ``None``;
         ``stats["end_reached"]`` says whether it did.
@@ -90,6 +94,7 @@ class CoverageResult:
     clearance: float = 0.0
     end_point: Cell | None = None
     sensor: str = "cross"
+    motion: int = 4
 
     @property
     def end(self) -> Cell:
@@ -112,6 +117,7 @@ class CoverageResult:
             "start": [int(self.start[0]), int(self.start[1])],
             "grid": {"height": self.grid.height, "width": self.grid.width},
             "sensor": self.sensor,
+            "motion": self.motion,
             "clearance": self.clearance,
             "end_point": None if self.end_point is None else list(map(int, self.end_point)),
             "path": self.path.tolist(),
@@ -152,6 +158,7 @@ class CoverageResult:
             "start": [int(self.start[0]), int(self.start[1])],
             "grid": {"height": self.grid.height, "width": self.grid.width},
             "sensor": self.sensor,
+            "motion": self.motion,
             "clearance": self.clearance,
             "end_point": None if self.end_point is None else list(map(int, self.end_point)),
             "status": self.status,
@@ -234,10 +241,12 @@ def build_result(
     clearance: float = 0.0,
     end: Cell | None = None,
     sensor: Any = None,
+    motion: int = 4,
 ) -> CoverageResult:
     """Turn a planner's raw trace into a :class:`CoverageResult` (the simulator's side).
 
-    ``passable``: the cells the robot's centre may enter when it keeps a ``clearance``."""
+    ``passable``: the cells the robot's centre may enter when it keeps a ``clearance``.
+    ``motion``: the run's motion model (4 or 8), for the length and turn metrics."""
     w = grid.width
     flat = np.ascontiguousarray(raw.path, dtype=np.int32)
     path = np.empty((flat.shape[0], 2), np.int32)
@@ -268,6 +277,7 @@ def build_result(
         clearance=float(clearance),
         end_point=end,
         sensor="cross" if sensor is None else str(sensor),
+        motion=int(motion),
     )
 
 

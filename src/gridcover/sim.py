@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 
 from gridcover import knowledge as K
 from gridcover._jit import jit, jit_noalloc
-from gridcover.motion import is_step
+from gridcover.motion import diagonal_sides, is_step
 from gridcover.sensors import ray_blocked, sense, table_layout
 from gridcover.trace import (
     RUN_BUDGET,
@@ -105,16 +105,29 @@ _PLAN_KIND = 8  # the step kind it records
 _PLAN_GOAL = 9  # it ends once this cell is sensed (-1: no such cell)
 _PLAN_REPLAN = 10  # 1: it ends when a newly sensed unsafe cell lies on its rest
 _SENSOR = 11  # 0: the cross (the fast path); 1: the sensor's footprint; 2: it with line of sight
+_MOTION = 12  # the motion model: 4, or 8 (diagonal steps too, and walks take shortcuts)
+_PLAN_CUT = 13  # motion 8: the pending walk's shortcuts are decided up to this plan index
+#: Motion 8: how far along a pending walk (plan cells) a diagonal shortcut is looked for.
+SHORTCUT_LOOK = 16
 CTL_SIZE = 16  # the control slots; the sensor's table follows (Sensor.table)
 
 
 def new_agent(
-    h: int, w: int, budget: int, capacity: int, *, pause: bool = False, sensor: Any = None
+    h: int,
+    w: int,
+    budget: int,
+    capacity: int,
+    *,
+    pause: bool = False,
+    sensor: Any = None,
+    motion: int = 4,
 ) -> Agent:
     """A fresh agent for an ``h`` x ``w`` grid: nothing known, an empty trace with room for
     ``capacity`` cells, at most ``budget`` moves (``-1``: none). With ``pause`` the run stops
     before every move (see the module's *Pausing*). ``sensor``: a
-    :class:`~gridcover.sensors.Sensor` or its spec (``None``: the cross)."""
+    :class:`~gridcover.sensors.Sensor` or its spec (``None``: the cross). ``motion``: 4 or 8
+    (:func:`gridcover.motion.parse_motion`)."""
+    from gridcover.motion import parse_motion
     from gridcover.sensors import parse_sensor
 
     n = h * w
@@ -124,6 +137,7 @@ def new_agent(
     ctl[_BUDGET] = budget
     ctl[_PAUSE] = 1 if pause else 0
     ctl[_SENSOR] = 0 if sens.kind == "cross" else (2 if sens.los else 1)
+    ctl[_MOTION] = parse_motion(motion)
     ctl[CTL_SIZE:] = tab
     cap = max(16, capacity)
     return Agent(
@@ -141,6 +155,19 @@ def new_agent(
 def line_of_sight(ag: Agent) -> bool:
     """Whether the agent's sensor needs a line of sight (``:los``)."""
     return bool(ag.ctl[_SENSOR] == 2)
+
+
+@jit_noalloc
+def wide_sensor(ag: Agent) -> bool:
+    """Whether the agent's sensor is other than the cross (its footprint reaches further
+    than the four neighbours, or not all of them)."""
+    return bool(ag.ctl[_SENSOR] != 0)
+
+
+@jit_noalloc
+def diagonal(ag: Agent) -> bool:
+    """Whether the agent may step diagonally (motion 8)."""
+    return bool(ag.ctl[_MOTION] == 8)
 
 
 @jit_noalloc
@@ -210,8 +237,9 @@ def step(ag: Agent, truth: NDArray[np.uint8], nxt: int, kind: int) -> int:
     """Move the agent into ``nxt``, record the step as ``kind``, mark it visited and sense.
 
     The one way an agent moves. In order: a spent budget stops the run
-    (:data:`~gridcover.trace.RUN_BUDGET`); a move that is not to a 4-neighbour, or not into a
-    cell known free, is refused (:data:`~gridcover.trace.RUN_ILLEGAL`); a full trace buffer
+    (:data:`~gridcover.trace.RUN_BUDGET`); a move that is not to a 4-neighbour (with motion 8:
+    nor to a diagonal neighbour with both cells beside the diagonal known free), or not into
+    a cell known free, is refused (:data:`~gridcover.trace.RUN_ILLEGAL`); a full trace buffer
     asks for :func:`grow` (:data:`~gridcover.trace.RUN_FULL`); a pausing agent stops before a
     move not yet granted (:data:`~gridcover.trace.RUN_PAUSE`). Each of these returns
     ``-code`` and changes nothing but the pause handshake. Otherwise the move is made and
@@ -225,8 +253,14 @@ def step(ag: Agent, truth: NDArray[np.uint8], nxt: int, kind: int) -> int:
         return -RUN_BUDGET
     know = ag.know
     w = ag.w
-    if nxt < 0 or nxt >= know.shape[0] or not is_step(w, ag.path[n - 1], nxt):
+    if nxt < 0 or nxt >= know.shape[0]:
         return -RUN_ILLEGAL
+    if not is_step(w, ag.path[n - 1], nxt):
+        if ctl[_MOTION] != 8:
+            return -RUN_ILLEGAL
+        a, b = diagonal_sides(w, ag.path[n - 1], nxt)  # no corner cutting
+        if a < 0 or know[a] != _FREE or know[b] != _FREE:
+            return -RUN_ILLEGAL
     if know[nxt] != _FREE:
         return -RUN_ILLEGAL
     if n >= ag.path.shape[0]:
@@ -256,12 +290,80 @@ def plan_walk(ag: Agent, m: int, kind: int, goal: int, replan: bool) -> None:
     ctl[_PLAN_KIND] = kind
     ctl[_PLAN_GOAL] = goal
     ctl[_PLAN_REPLAN] = 1 if replan else 0
+    ctl[_PLAN_CUT] = -1
 
 
 @jit_noalloc
 def upcoming(ag: Agent, plan: NDArray[np.int32]) -> int:
-    """The cell the pending walk along ``plan`` steps into next."""
-    return int(plan[ag.ctl[_PLAN_POS]])
+    """The cell the pending walk along ``plan`` steps into next (with motion 8, after the
+    walk's shortcut from here is decided: :func:`walk`)."""
+    ctl = ag.ctl
+    q = ctl[_PLAN_POS]
+    if ctl[_MOTION] == 8:
+        q = _shortcut(ag, plan, q, ctl[_PLAN_LEN])
+        ctl[_PLAN_POS] = q
+    return int(plan[q])
+
+
+@jit_noalloc
+def _sign(d: int) -> int:
+    return (d > 0) - (d < 0)
+
+
+@jit_noalloc
+def _route_free(know: NDArray[np.uint8], w: int, r: int, c: int, tr: int, tc: int) -> bool:
+    """Whether the way from ``(r, c)`` to ``(tr, tc)`` diagonally first, then straight, is
+    all known free, with both cells beside every diagonal step known free."""
+    while r != tr or c != tc:
+        sr = _sign(tr - r)
+        sc = _sign(tc - c)
+        side_a = r * w + c + sc  # no corner cutting: both cells beside a diagonal step free
+        side_b = (r + sr) * w + c
+        if sr != 0 and sc != 0 and (know[side_a] != _FREE or know[side_b] != _FREE):
+            return False
+        r += sr
+        c += sc
+        if know[r * w + c] != _FREE:
+            return False
+    return True
+
+
+@jit_noalloc
+def _shortcut(ag: Agent, plan: NDArray[np.int32], q: int, m: int) -> int:
+    """Motion 8: shorten the pending walk ``plan[q:m]`` from where the agent stands.
+
+    The furthest of the next :data:`SHORTCUT_LOOK` plan cells that a diagonal-first way
+    through known free cells (no corner cutting) reaches in fewer steps than the plan is
+    taken: the way is written over the end of the plan cells it replaces, and the walk goes
+    on from its first cell (the returned index; ``q`` when there is none). Decided once per
+    position (``_PLAN_CUT``), so that a run paused or resumed here takes the same way.
+    """
+    ctl = ag.ctl
+    if q <= ctl[_PLAN_CUT] or q >= m:
+        return q
+    ctl[_PLAN_CUT] = q
+    w = ag.w
+    know = ag.know
+    cur = int(ag.path[ctl[_N] - 1])
+    cr = cur // w
+    cc = cur - cr * w
+    for j in range(min(SHORTCUT_LOOK, m - 1 - q), 0, -1):
+        t = int(plan[q + j])
+        tr = t // w
+        tc = t - tr * w
+        k = max(abs(tr - cr), abs(tc - cc))
+        if k > j or not _route_free(know, w, cr, cc, tr, tc):
+            continue  # the plan takes j + 1 steps there: no way shorter
+        p = q + j - k + 1
+        ctl[_PLAN_CUT] = q + j
+        r = cr
+        c = cc
+        for x in range(p, q + j + 1):
+            r += _sign(tr - r)
+            c += _sign(tc - c)
+            plan[x] = r * w + c
+        return p
+    return q
 
 
 @jit_noalloc
@@ -290,6 +392,10 @@ def walk(ag: Agent, truth: NDArray[np.uint8], plan: NDArray[np.int32], steps: in
     """Go on with the pending walk along ``plan``, step by step through :func:`step`, for at
     most ``steps`` steps (``< 0``: until it ends).
 
+    With motion 8 the walk takes diagonal shortcuts through known free cells as it goes
+    (:func:`_shortcut`): the plan's cells it skips are not entered, and it ends where the
+    plan ends.
+
     Returns :data:`~gridcover.trace.RUN_OK` when the walk ended or took its ``steps``
     (:func:`walking` tells which), or the code a step stopped with — the walk then stays
     pending, and the next call goes on from there.
@@ -302,10 +408,15 @@ def walk(ag: Agent, truth: NDArray[np.uint8], plan: NDArray[np.int32], steps: in
     replan = ctl[_PLAN_REPLAN] != 0
     know = ag.know
     taken = 0
+    diag = ctl[_MOTION] == 8
     while q < m:
         if taken == steps:
             ctl[_PLAN_POS] = q
             return RUN_OK
+        if diag:
+            q = _shortcut(ag, plan, q, m)
+            if q >= m:
+                break
         r = step(ag, truth, plan[q], kind)
         if r < 0:
             ctl[_PLAN_POS] = q
@@ -380,6 +491,7 @@ def drive(
     on_pause: Callable[[Agent], bool] | None = None,
     then: Sequence[tuple[Kernel, int]] = (),
     sensor: Any = None,
+    motion: int = 4,
 ) -> RawTrace:
     """Run ``kernel`` from the flat cell ``start``: the simulator's side of a run.
 
@@ -387,7 +499,8 @@ def drive(
     on with the same agent from where it stands, its ``init`` given ``cell`` as its start
     argument (the footprint sweep, :mod:`gridcover.planners._footsweep`; the way to an end
     point, :mod:`gridcover.planners._dock`). ``sensor``: the agent's sensor
-    (:func:`gridcover.sensors.parse_sensor`; ``None``: the cross).
+    (:func:`gridcover.sensors.parse_sensor`; ``None``: the cross). ``motion``: 4 or 8
+    (:func:`gridcover.motion.parse_motion`).
 
     ``truth`` (the flat ground truth) goes to the sensor only. With ``on_pause``, the agent
     pauses before every move and ``on_pause(agent)`` is called; it returns whether the move
@@ -396,7 +509,13 @@ def drive(
     """
     state = kernel.init(h, w, start, params)
     ag = new_agent(
-        h, w, budget, kernel.capacity(h, w, state), pause=on_pause is not None, sensor=sensor
+        h,
+        w,
+        budget,
+        kernel.capacity(h, w, state),
+        pause=on_pause is not None,
+        sensor=sensor,
+        motion=motion,
     )
     begin(ag, truth, start)
     first = ag  # what the progress reports read: the control slots are shared by all copies

@@ -108,7 +108,7 @@ class PlannerSpec:
     sensor: str = "cross"
     #: the sensor kinds it runs with (:mod:`gridcover.sensors`; each also with ``:los``)
     sensors: tuple[str, ...] = ("cross", "square", "disc")
-    #: the motion models it runs with: 4 (cardinal steps)
+    #: the motion models it runs with: 4 (cardinal steps), 8 (diagonal steps too)
     motions: tuple[int, ...] = (4,)
     complete: bool = True
     params: tuple[ParamSpec, ...] = field(default_factory=tuple)
@@ -143,9 +143,24 @@ class PlannerSpec:
             )
         return sens
 
+    def check_motion(self, motion: Any) -> int:
+        """The motion model ``motion`` (4, 8, their strings, or ``None``: 4), or a one-line
+        :class:`InvalidParameterError` when it is not a model or this planner does not run
+        with it."""
+        from gridcover.motion import parse_motion
+
+        m = parse_motion(motion)
+        if m not in self.motions:
+            raise InvalidParameterError(
+                f"planner {self.name} does not run with motion {m} "
+                f"(it supports: {', '.join(map(str, self.motions))})"
+            )
+        return m
+
     def to_dict(self) -> dict[str, Any]:
         """What a front end shows of the planner, JSON-ready: ``name``, ``summary``,
-        ``citation``, ``online``, ``goal`` and ``params`` (each :meth:`ParamSpec.to_dict`).
+        ``citation``, ``online``, ``goal``, ``sensors``, ``motions`` and ``params`` (each
+        :meth:`ParamSpec.to_dict`).
         The simulator's ``/api/meta`` lists these.
 
         >>> [p["name"] for p in PLANNERS["lssp"].to_dict()["params"]]
@@ -157,6 +172,8 @@ class PlannerSpec:
             "citation": self.citation,
             "online": self.online,
             "goal": self.goal,
+            "sensors": list(self.sensors),
+            "motions": list(self.motions),
             "params": [p.to_dict() for p in self.params],
         }
 
@@ -224,6 +241,7 @@ register(
         citation="Thiayagarajan & Balaji (2012), Traversal Algorithm for Complete Coverage, "
         "J. Computer Science 8(12):2032-2041, doi:10.3844/jcssp.2012.2032.2041",
         module="gridcover.planners.tracc",
+        motions=(4, 8),
         params=(
             ParamSpec(
                 "sweep",
@@ -259,6 +277,7 @@ register(
         citation="gridcover's design (docs/planners.md), after Thiayagarajan & Balaji (2012), "
         "Traversal Algorithm for Complete Coverage, J. Computer Science 8(12):2032-2041",
         module="gridcover.planners.tracc_plus",
+        motions=(4, 8),
         params=(
             ParamSpec(
                 "spacing",
