@@ -251,7 +251,7 @@ def build_result(
     flat = np.ascontiguousarray(raw.path, dtype=np.int32)
     path = np.empty((flat.shape[0], 2), np.int32)
     np.divmod(flat, w, out=(path[:, 0], path[:, 1]))
-    summary = summarise(grid.cells, start, flat, seconds, passable, sensor=sensor)
+    summary = summarise(grid.cells, start, flat, seconds, passable, sensor=sensor, motion=motion)
     metrics = summary.metrics
     if raw.status == RUN_BUDGET:
         status = "budget_exhausted"
