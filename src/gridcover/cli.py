@@ -309,6 +309,19 @@ def cli() -> None:
     metavar="NAME=VALUE",
     help="A planner parameter; repeatable.",
 )
+@click.option(
+    "--sensor",
+    metavar="SPEC",
+    help="What the robot senses from a cell: cross (default, the paper's 4 neighbours), "
+    "square (8), square:R or disc:R (every cell within R, Chebyshev or Euclidean), each with "
+    ":los for line of sight (e.g. disc:5:los, a lidar). docs/metrics.md.",
+)
+@click.option(
+    "--motion",
+    metavar="4|8",
+    help="4 (default): steps to the 4 neighbours; 8: diagonal steps too, never cutting a "
+    "corner (planners that support it: `gridcover planners -v`).",
+)
 @click.option("--budget", type=click.IntRange(min=0), help="Stop after this many moves.")
 @click.option(
     "--cell-size",
@@ -403,6 +416,8 @@ def run(
     end_xy: str | None,
     robot_radius: float | None,
     params: tuple[str, ...],
+    sensor: str | None,
+    motion: str | None,
     budget: int | None,
     cell_size: float | None,
     cell_pixels: int | None,
@@ -440,6 +455,9 @@ def run(
     from gridcover.viz.figure import FIGURE_SUFFIXES
 
     # check every option before the run, so no work is lost to a typo
+    spec = get_planner(planner)
+    sens = spec.check_sensor(sensor)
+    mot = spec.check_motion(motion)
     if out_file and not out_file.endswith(RESULT_SUFFIXES):
         raise GridcoverError(
             f"--out {out_file}: the file name must end in {_one_of(RESULT_SUFFIXES)}"
@@ -464,7 +482,6 @@ def run(
     )
     if wopts:
         wopts.check_grid(grid)
-    spec = get_planner(planner)
     given = _params(params)
     spec.resolve_params(given)  # fail on a bad parameter before the run
     s, e, how = _ends(grid, start, start_xy, end_xy, robot_radius)
@@ -478,6 +495,8 @@ def run(
             progress=progress,
             end=e,
             robot_radius=robot_radius,
+            sensor=sens.name,
+            motion=mot,
             **given,
         )
         if progress:
@@ -605,6 +624,19 @@ def info(
     metavar="NAME=V1,V2",
     help="Sweep a planner parameter over values; repeatable.",
 )
+@click.option(
+    "--sensor",
+    "sensors",
+    metavar="SPEC[,SPEC]",
+    help="Sensor models to run every planner with (as `run --sensor`; default cross).",
+)
+@click.option(
+    "--motion",
+    "motions",
+    metavar="4|8[,8]",
+    help="Motion models to run every planner with (default 4); a planner is run only with "
+    "the models it supports.",
+)
 @click.option("--out", "out_dir", required=True, metavar="DIR", help="Folder for the results.")
 @click.option("--jobs", type=click.IntRange(min=1), help="Worker processes (default: the cores).")
 @click.option("--scheduler", metavar="ADDRESS", help="Run on a Dask distributed scheduler.")
@@ -621,6 +653,8 @@ def bench_cmd(
     planners: str,
     starts: int,
     params: tuple[str, ...],
+    sensors: str | None,
+    motions: str | None,
     out_dir: str,
     jobs: int | None,
     scheduler: str | None,
@@ -642,10 +676,12 @@ def bench_cmd(
             raise InvalidParameterError(f"--param {item!r}: expected NAME=V1,V2")
         k, v = item.split("=", 1)
         grid_params[k.strip()] = [x.strip() for x in v.split(",") if x.strip()]
+    names = _planner_list(planners)
+    _bench_models(names, grid_params, sensors, motions)
     with _progress_bar(True) as bar:
         path = bench(
             list(maps),
-            _planner_list(planners),
+            names,
             out_dir,
             starts=starts,
             params=grid_params,
@@ -655,6 +691,36 @@ def bench_cmd(
             progress=(lambda d, t: bar("runs", d, t)) if bar else None,
         )
     click.echo(f"wrote {path}, {Path(out_dir) / 'summary.md'} and plots")
+
+
+def _bench_models(
+    planners: list[str],
+    grid_params: dict[str, list[str]],
+    sensors: str | None,
+    motions: str | None,
+) -> None:
+    """Put ``--sensor`` and ``--motion`` into the bench's sweep as the parameters ``sensor``
+    and ``motion``, each value checked; say which planners sit some of them out."""
+    from gridcover.bench.run import supports
+    from gridcover.motion import parse_motion
+    from gridcover.sensors import parse_sensor
+
+    for key, given, parse in (("sensor", sensors, parse_sensor), ("motion", motions, parse_motion)):
+        if given is None:
+            continue
+        values = [x.strip() for x in given.split(",") if x.strip()]
+        if not values:
+            raise InvalidParameterError(f"--{key} {given!r}: no value")
+        for x in values:
+            parse(x)
+        grid_params[key] = [str(parse(x)) if key == "motion" else x for x in values]
+    for key in ("sensor", "motion"):
+        for x in grid_params.get(key, []):
+            out = [p for p in planners if not supports(p, {key: x})]
+            if len(out) == len(planners):
+                raise InvalidParameterError(f"no planner of the bench runs with {key} {x}")
+            if out:
+                click.echo(f"gridcover: {', '.join(out)} not run with {key} {x}", err=True)
 
 
 @cli.command(short_help="Set the paper's claims beside gridcover's measurements.")

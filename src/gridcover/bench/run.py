@@ -44,7 +44,7 @@ from gridcover.errors import GridcoverError
 from gridcover.grid import Grid
 from gridcover.metrics import sensing_bound
 
-__all__ = ["BENCH_SCHEMA", "COLUMNS", "bench"]
+__all__ = ["BENCH_SCHEMA", "COLUMNS", "MODEL_KEYS", "bench", "supports"]
 
 BENCH_SCHEMA = "gridcover.bench/2"
 OLD_SCHEMAS = ("gridcover.bench/1",)
@@ -76,15 +76,38 @@ COLUMNS = [
 ]
 
 
+#: what every planner's parameter sets may also sweep: ``cover``'s sensor and motion models
+MODEL_KEYS = ("sensor", "motion")
+
+
 def _param_sets(planner: str, grid_params: dict[str, list[str]]) -> list[dict[str, str]]:
+    """The parameter sets ``planner`` runs with: every combination of the values of its
+    declared parameters and of the sensor and motion models it supports (a planner that
+    does not support a model is not run with it)."""
     from gridcover.planners import get_planner
 
-    declared = {p.name for p in get_planner(planner).params}
+    spec = get_planner(planner)
+    declared = {p.name for p in spec.params} | set(MODEL_KEYS)
     mine = {k: v for k, v in grid_params.items() if k in declared}
     keys = sorted(mine)
-    return [
+    sets = [
         dict(zip(keys, combo, strict=True)) for combo in itertools.product(*(mine[k] for k in keys))
     ]
+    return [ps for ps in sets if supports(planner, ps)]
+
+
+def supports(planner: str, ps: dict[str, str]) -> bool:
+    """Whether ``planner`` runs with the sensor and motion named in ``ps`` (if any)."""
+    from gridcover.errors import InvalidParameterError
+    from gridcover.planners import get_planner
+
+    spec = get_planner(planner)
+    try:
+        spec.check_sensor(ps.get("sensor"))
+        spec.check_motion(ps.get("motion"))
+    except InvalidParameterError:
+        return False
+    return True
 
 
 _CACHE: dict[str, Grid] = {}
@@ -244,7 +267,7 @@ def _run_one(
         "cpu_seconds": f"{cpu:.6f}",
         "wall_seconds": f"{wall:.6f}",
         "repeats": repeat,
-        "bound_sense": sensing_bound(m["sensable"], r.sensor),
+        "bound_sense": sensing_bound(m["sensable"], r.sensor, r.motion),
         "bound_visit": max(0, free_comp - 1),
         "source": spec.source,
     }
