@@ -40,6 +40,37 @@ What the sensor changes in the checks:
 * *sensable*: the cells inside the area visible from some cell of the start's component
   of enterable cells (keeping the clearance), that component included;
 * *not scanned* (``unsensed``): inside, not sensed, and free or sensable — as before.
+
+**Motion.** The motion model is the result's ``motion`` (JSON key ``"motion"`` or the
+attribute; 4 when absent: results from before diagonal moves existed), or
+``verify(..., motion=m)``; anything but 4 or 8 raises
+:class:`~gridcover.errors.InvalidParameterError`. The verifier reads it with its own code
+(not :mod:`gridcover.motion`, the simulator's table) and checks:
+
+* with 4, every step goes to one of the four 4-neighbours; with 8, to one of the eight
+  (row and column each change by at most one, not both by none): a knight's move, a jump
+  or staying put is refused with the first such step;
+* with 8, a diagonal step from ``(r, c)`` to ``(r + dr, c + dc)`` does not cut a corner:
+  both cells beside it, ``(r + dr, c)`` and ``(r, c + dc)``, are enterable in the truth
+  (free, and out of the clearance band with a clearance) — else the first such step and
+  the cell beside it are named;
+* entered cells sensed before entered, as above: the test is on the cells, whatever the
+  step, so a diagonal step into a cell no earlier cell's footprint held is refused (with
+  the cross, a diagonal neighbour is not in the footprint);
+* ``metrics.turns`` and ``metrics.length`` (when claimed, and every step is legal) as
+  :mod:`gridcover.metrics` defines them for the motion: with 4, the number of steps that
+  differ from the one before (a U-turn counts one); with 8, the heading change in 45°
+  units, each step's heading here by ``atan2`` (a U-turn counts four); the length with a
+  diagonal step √2 (``hypot`` of each step when some step is illegal, for the verdict's
+  ``length``).
+
+The *sensable* cells are the same for both motions, so they are computed from the start's
+4-connected component for both: a path of legal 8-steps between enterable cells is a
+4-connected path once each diagonal step ``a → b`` is replaced by ``a → s → b``, ``s``
+either cell beside it (enterable, since no corner is cut; a 4-neighbour of both ``a`` and
+``b``); and every 4-step is an 8-step. So the cells reachable under motion 8 without
+corner cutting are those reachable under motion 4 (``tests/test_verify_motion.py`` checks
+it by brute force).
 """
 
 from __future__ import annotations
@@ -53,12 +84,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage
 
+from gridcover.errors import InvalidParameterError
 from gridcover.grid import FREE, OBSTACLE, OUTSIDE, Grid, as_grid
 from gridcover.sensors import Sensor, parse_sensor  # the spec only: kind, radius, los, name
 
 __all__ = ["Verdict", "verify"]
 
 _CROSS = ndimage.generate_binary_structure(2, 1)
+_TURN_UNIT = {4: "heading changes", 8: "45-degree units"}
+_NEIGHBOUR = {4: "a 4-neighbour", 8: "an 8-neighbour"}
 
 
 @dataclass
@@ -78,6 +112,8 @@ class Verdict:
     obstacles_found: int = 0
     unsensed: int = 0
     sensor: str = "cross"
+    motion: int = 4
+    length: float = 0.0
 
     def __bool__(self) -> bool:
         return self.ok
@@ -85,8 +121,11 @@ class Verdict:
     def __str__(self) -> str:
         head = "verified" if self.ok else "NOT verified"
         tail = f"; moves {self.moves}, coverage {self.coverage:.4%} of {self.sensable} sensable"
-        if self.sensor != "cross":
-            tail += f" (sensor {self.sensor})"
+        extra = [f"sensor {self.sensor}"] if self.sensor != "cross" else []
+        if self.motion != 4:
+            extra.append(f"motion {self.motion}")
+        if extra:
+            tail += f" ({', '.join(extra)})"
         return head + tail + "".join(f"\n  - {r}" for r in self.reasons)
 
 
@@ -94,6 +133,35 @@ def _get(result: Any, key: str) -> Any:
     if isinstance(result, Mapping):
         return result.get(key)
     return getattr(result, key, None)
+
+
+def _motion(value: Any) -> int:
+    """The motion model ``value`` (4 or 8, or their strings; ``None``: 4), or a one-line
+    InvalidParameterError naming the valid values."""
+    if value is None:
+        return 4
+    if isinstance(value, (int, np.integer, str)) and not isinstance(value, bool):
+        s = str(value).strip()
+        if s in ("4", "8"):
+            return int(s)
+    raise InvalidParameterError(
+        f"unknown motion {value!r}: use 4 (cardinal steps) or 8 (also diagonal steps)"
+    )
+
+
+def _turns(dr: NDArray[np.int64], dc: NDArray[np.int64], w: int, motion: int) -> int:
+    """``turns`` of legal steps (row and column changes) as the metrics define it for
+    ``motion``: 4, the steps that differ from the one before (compared as ``dr·w + dc``,
+    one value per 4-step); 8, the heading change in 45° units (each step's heading by
+    atan2, rounded to the eighth of a turn)."""
+    if len(dr) < 2:
+        return 0
+    if motion == 4:
+        d = dr * w + dc
+        return int(np.count_nonzero(d[1:] != d[:-1]))
+    eighth = np.rint(np.arctan2(dr, dc) / (np.pi / 4)).astype(np.int64) % 8
+    t = np.abs(np.diff(eighth))
+    return int(np.minimum(t, 8 - t).sum())
 
 
 def _compare_cells(claim: NDArray[Any], want: NDArray[np.bool_]) -> str:
@@ -228,17 +296,22 @@ def verify(
     require_complete: bool | None = None,
     clearance: float | None = None,
     sensor: str | None = None,
+    motion: int | None = None,
 ) -> Verdict:
     """Check ``result`` (a :class:`CoverageResult` or its JSON dict) against ``grid``.
 
     Checks, from the path alone:
 
     * the path is non-empty, starts at the result's start, and stays on the grid;
-    * every step goes to a 4-neighbour; no path cell is an obstacle or outside;
+    * every step goes to a 4-neighbour — with ``motion`` 8 (default: the result's
+      ``motion``, else 4), to an 8-neighbour, and a diagonal step has both cells beside it
+      enterable (no corner cutting; the module's *Motion*); no path cell is an obstacle or
+      outside;
     * every entered cell was sensed (in the visible footprint of an earlier path cell)
       before it was entered;
     * the result's moves, obstacles found, unsensed cells, sensed count and coverage match
-      what the path senses;
+      what the path senses, and its turns and length what the path's steps give for the
+      motion;
     * ``status == "complete"`` only if every sensable cell was sensed; with
       ``require_complete=True``, that every sensable cell was sensed whatever the status;
     * with a ``clearance`` (cells; default: the one the result claims), that no path cell's
@@ -246,7 +319,7 @@ def verify(
       in the footprint of the start's component of the cells that keep it;
     * with a ``sensor`` (a spec; default: the result's ``sensor``, else ``cross``), the
       footprint and line of sight of that sensor (the module's *Sensors*). A bad spec raises
-      :class:`~gridcover.errors.InvalidParameterError`.
+      :class:`~gridcover.errors.InvalidParameterError`, as does a motion other than 4 or 8.
 
     Examples
     --------
@@ -260,11 +333,12 @@ def verify(
     if clearance is None:
         clearance = float(_get(result, "clearance") or 0.0)
     sens = parse_sensor(sensor if sensor is not None else (_get(result, "sensor") or "cross"))
+    mo = _motion(motion if motion is not None else _get(result, "motion"))
     h, w = truth.shape
     reasons: list[str] = []
     path = np.asarray(_get(result, "path"), dtype=np.int64).reshape(-1, 2)
     if len(path) == 0:
-        return Verdict(False, ["the path is empty"], sensor=sens.name)
+        return Verdict(False, ["the path is empty"], sensor=sens.name, motion=mo)
     start = _get(result, "start")
     if start is not None and tuple(int(x) for x in start) != (int(path[0, 0]), int(path[0, 1])):
         reasons.append(f"path[0] {tuple(path[0].tolist())} is not the start {tuple(start)}")
@@ -272,7 +346,7 @@ def verify(
     if not inb.all():
         k = int(np.argmin(inb))
         reasons.append(f"{int((~inb).sum())} path cells off the {h}x{w} grid, first at step {k}")
-        return Verdict(False, reasons, moves=len(path) - 1, sensor=sens.name)
+        return Verdict(False, reasons, moves=len(path) - 1, sensor=sens.name, motion=mo)
     kinds = truth[path[:, 0], path[:, 1]]
     for code, what in ((OBSTACLE, "an obstacle"), (OUTSIDE, "outside the area")):
         bad = kinds == code
@@ -282,13 +356,25 @@ def verify(
                 f"{int(bad.sum())} path cells are {what}, first {tuple(path[k].tolist())} "
                 f"at step {k}"
             )
-    step = np.abs(np.diff(path, axis=0)).sum(axis=1)
-    if (step != 1).any():
-        k = int(np.argmax(step != 1))
+    dr, dc = np.diff(path[:, 0]), np.diff(path[:, 1])
+    adr, adc = np.abs(dr), np.abs(dc)
+    # motion 4: |dr| + |dc| == 1; motion 8: max(|dr|, |dc|) == 1 (each by at most one, not
+    # both by none)
+    illegal = (adr + adc if mo == 4 else np.maximum(adr, adc)) != 1
+    legal = not illegal.any()
+    if not legal:
+        k = int(np.argmax(illegal))
         reasons.append(
-            f"{int((step != 1).sum())} steps are not to a 4-neighbour, first at step {k + 1}: "
+            f"{int(illegal.sum())} steps are not to {_NEIGHBOUR[mo]}, first at step {k + 1}: "
             f"{tuple(path[k].tolist())} -> {tuple(path[k + 1].tolist())}"
         )
+    diagonal = (adr == 1) & (adc == 1) if mo == 8 else np.zeros(0, bool)
+    del adr, adc
+    if legal:  # every step 1 long, or √2 when diagonal
+        n_diag = int(np.count_nonzero(diagonal))
+        length = (len(dr) - n_diag) + n_diag * math.sqrt(2.0)
+    else:
+        length = float(np.hypot(dr, dc).sum())
     # sensed before entered: a cell entered at step k (other than the start) must lie in the
     # visible footprint of a cell first entered before k. For each cell, the earliest first
     # entry of another cell that sees it; the sensed cells are those with one, or entered.
@@ -307,6 +393,31 @@ def verify(
     if clearance > 0:  # the robot's centre keeps `clearance` cells from every obstacle
         enter = enter & (_obstacle_distance(truth) > clearance + 1e-9)
         close = ~enter[path[:, 0], path[:, 1]] & (kinds == FREE)
+    if mo == 8 and diagonal.any():  # no corner cutting: both cells beside a diagonal step
+        k_diag = np.flatnonzero(diagonal)
+        fr, to = path[k_diag], path[k_diag + 1]
+        side_a = np.stack([to[:, 0], fr[:, 1]], axis=1)  # (r + dr, c)
+        side_b = np.stack([fr[:, 0], to[:, 1]], axis=1)  # (r, c + dc)
+        ok_a = enter[side_a[:, 0], side_a[:, 1]]
+        ok_b = enter[side_b[:, 0], side_b[:, 1]]
+        cut = ~(ok_a & ok_b)
+        if cut.any():
+            j = int(np.argmax(cut))
+            k = int(k_diag[j])
+            side = side_a[j] if not ok_a[j] else side_b[j]
+            kind = int(truth[side[0], side[1]])
+            what = {OBSTACLE: "an obstacle", OUTSIDE: "outside the area"}.get(
+                kind, f"within the clearance of {clearance:g} cells"
+            )
+            reasons.append(
+                f"{int(cut.sum())} diagonal steps cut a corner, first at step {k + 1}: "
+                f"{tuple(path[k].tolist())} -> {tuple(path[k + 1].tolist())} passes "
+                f"{tuple(side.tolist())}, {what}"
+            )
+    # The start's component is 4-connected for both motions: without corner cutting, a
+    # diagonal step a -> b between enterable cells has both cells beside it enterable, and
+    # each is a 4-neighbour of a and of b, so a -> side -> b is a 4-connected way round;
+    # every 4-step is an 8-step. Motion 8 reaches exactly the cells motion 4 does.
     lab, _ = ndimage.label(enter, _CROSS)
     comp = (lab == lab[s0]) if enter[s0] else np.zeros((h, w), bool)
     del lab
@@ -349,6 +460,15 @@ def verify(
         reasons.append(f"metrics.sensed is {metrics['sensed']} but the path senses {n_sensed}")
     if "coverage" in metrics and abs(float(metrics["coverage"]) - coverage) > 1e-9:
         reasons.append(f"metrics.coverage is {metrics['coverage']} but the path gives {coverage}")
+    if legal:  # turns and length are defined on legal steps
+        turns = _turns(dr, dc, w, mo)
+        if "turns" in metrics and int(metrics["turns"]) != turns:
+            reasons.append(
+                f"metrics.turns is {metrics['turns']} but the path has {turns} "
+                f"(motion {mo}: {_TURN_UNIT[mo]})"
+            )
+        if "length" in metrics and abs(float(metrics["length"]) - length) > 1e-9 * max(1.0, length):
+            reasons.append(f"metrics.length is {metrics['length']} but the path is {length}")
     for key, mask in (("obstacles_found", found), ("unsensed", unsensed)):
         claim = _get(result, key)
         if claim is None:
@@ -374,4 +494,6 @@ def verify(
         obstacles_found=int(found.sum()),
         unsensed=int(unsensed.sum()),
         sensor=sens.name,
+        motion=mo,
+        length=length,
     )
