@@ -5,6 +5,7 @@ angles by ``atan2``), not from the compiled passes."""
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -19,7 +20,7 @@ from gridcover.sensors import parse_sensor
 
 SQ2 = math.sqrt(2)
 STEPS4 = [(-1, 0), (0, -1), (0, 1), (1, 0)]
-STEPS8 = STEPS4 + [(-1, -1), (-1, 1), (1, -1), (1, 1)]
+STEPS8 = [*STEPS4, (-1, -1), (-1, 1), (1, -1), (1, 1)]
 
 
 def flat(cells, w):
@@ -39,15 +40,15 @@ def ref_turns(cells, motion, w):
     """motion 4: the number of changes of flat step (as the metrics always counted them);
     motion 8: the heading change between consecutive steps, in degrees by atan2, over 45°."""
     if motion == 4:
-        d = [(r1 * w + c1) - (r0 * w + c0) for (r0, c0), (r1, c1) in zip(cells, cells[1:])]
-        return sum(a != b for a, b in zip(d, d[1:]))
+        d = [(r1 * w + c1) - (r0 * w + c0) for (r0, c0), (r1, c1) in itertools.pairwise(cells)]
+        return sum(a != b for a, b in itertools.pairwise(d))
     heads = []
-    for (r0, c0), (r1, c1) in zip(cells, cells[1:]):
+    for (r0, c0), (r1, c1) in itertools.pairwise(cells):
         dr, dc = np.sign(r1 - r0), np.sign(c1 - c0)
         if dr or dc:
             heads.append(math.degrees(math.atan2(dr, dc)))
     total = 0.0
-    for a, b in zip(heads, heads[1:]):
+    for a, b in itertools.pairwise(heads):
         total += abs((b - a + 180) % 360 - 180) / 45
     assert total == round(total)
     return round(total)
@@ -57,7 +58,7 @@ def ref_lanes(cells):
     """Maximal runs of steps along a row (row unchanged, column ±1) in one direction, each as
     its list of cells."""
     lanes, run, prev = [], [], None
-    for a, b in zip(cells, cells[1:]):
+    for a, b in itertools.pairwise(cells):
         s = (b[1] - a[1]) if b[0] == a[0] and abs(b[1] - a[1]) == 1 else 0
         if s and s == prev:
             run.append(b)
@@ -74,7 +75,7 @@ def ref_lanes(cells):
 def cross(cells, h, w):
     out = set()
     for r, c in cells:
-        for dr, dc in [(0, 0)] + STEPS4:
+        for dr, dc in [(0, 0), *STEPS4]:
             if 0 <= r + dr < h and 0 <= c + dc < w:
                 out.add((r + dr, c + dc))
     return out
@@ -89,7 +90,7 @@ def reference(truth, cells, motion):
         for cell in cross(lane, h, w):
             count[cell] = count.get(cell, 0) + 1
     redundant = sum(1 for cell, k in count.items() if k >= 2 and cell in inside)
-    length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(cells, cells[1:]))
+    length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in itertools.pairwise(cells))
     return {
         "moves": len(cells) - 1,
         "length": length,
