@@ -99,6 +99,8 @@ def simulate(
 
         warm("<dock>", DOCK, {}, wide)
         then.append((DOCK, end[0] * w + end[1]))
+    # what a planner may know of its sensor: how many rows (and columns) it reaches
+    run_params = params | {"_reach": int(np.abs(sens.offsets).max(initial=1))}
     t0 = time.perf_counter()
     s = start[0] * w + start[1]
     raw = drive(
@@ -107,7 +109,7 @@ def simulate(
         h,
         w,
         s,
-        params,
+        run_params,
         lim,
         progress,
         on_pause=on_pause,

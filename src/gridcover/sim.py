@@ -451,7 +451,9 @@ class Kernel:
     """A planner, as the simulator runs it: the one planner interface.
 
     * ``init(h, w, start, params) -> state`` — the planner's own state (a named tuple of
-      arrays and numbers; ``start`` a flat index, ``params`` resolved against its spec);
+      arrays and numbers; ``start`` a flat index, ``params`` resolved against its spec, and
+      ``params["_reach"]`` (when the engine runs it): how many rows and columns the sensor
+      reaches, 1 for the cross — for planners that space lanes to the footprint);
     * ``resume(truth, agent, state) -> (code, state)`` — compiled; runs until the planner is
       done (:data:`~gridcover.trace.RUN_OK`) or a step or walk it makes returns another
       code (a spent budget, an illegal move, a full trace, a pause), which it returns at

@@ -281,10 +281,11 @@ register(
         params=(
             ParamSpec(
                 "spacing",
-                3,
-                "rows between lanes (3: the cross senses three rows)",
-                low=2,
-                high=6,
+                0,
+                "rows between lanes; 0: the sensor footprint's height (3 for the cross, "
+                "which senses three rows; 2R + 1 for square:R and disc:R)",
+                low=0,
+                high=41,
                 type=int,
             ),
             ParamSpec(

@@ -9,7 +9,9 @@ goal = *sense* every sensable cell, complete on every map.
 The algorithm (Table 2 and §3 of the paper):
 
 1. **Flow path.** Serpentine lanes on every other row; at each lane's end a connector runs
-   down the column to the next lane. On the 11x11 region: C1→C11, C22, C33→C23, C34,
+   down the column to the next lane. (With a sensor that reaches ``R`` rows, lanes are
+   ``2R`` rows apart, so that each lane's footprint meets the next's as the cross's do.)
+   On the 11x11 region: C1→C11, C22, C33→C23, C34,
    C45→C55, …, C121→C111 (71 cells, 70 moves). The rows between lanes are sensed from the
    lanes above and below.
 2. **Core loop** (``scanCell`` / ``findNeighbour``). On entering a cell the agent senses its
@@ -100,6 +102,7 @@ from gridcover.sim import (
     step,
     walk,
     walking,
+    wide_sensor,
 )
 from gridcover.trace import RUN_OK, STEP_DETOUR, STEP_FLOW, STEP_SWEEP
 
@@ -110,8 +113,11 @@ _UNKNOWN = K.UNKNOWN
 _UNREACHABLE = K.UNREACHABLE
 
 
-def flow_layout(h: int, w: int, start: tuple[int, int]) -> tuple[int, int, bool, bool, int]:
-    """``(first_lane_row, n_lanes, flip_rows, flip_cols, n_flow_cells)`` of the flow path.
+def flow_layout(
+    h: int, w: int, start: tuple[int, int], spacing: int = 2
+) -> tuple[int, int, bool, bool, int]:
+    """``(first_lane_row, n_lanes, flip_rows, flip_cols, n_flow_cells)`` of the flow path
+    with lanes ``spacing`` rows apart (2, the paper's, for the cross).
 
     Rows and columns are those of the mirrored field (see the module's *Deviations*).
     """
@@ -119,20 +125,21 @@ def flow_layout(h: int, w: int, start: tuple[int, int]) -> tuple[int, int, bool,
     flipv = r > (h - 1) / 2
     fliph = c > (w - 1) / 2
     rr = h - 1 - r if flipv else r
-    r0 = rr % 2
-    nlanes = (h - 1 - r0) // 2 + 1
-    return r0, nlanes, flipv, fliph, nlanes * (w + 1) - 1
+    r0 = rr % spacing
+    nlanes = (h - 1 - r0) // spacing + 1
+    return r0, nlanes, flipv, fliph, nlanes * (w + spacing - 1) - (spacing - 1)
 
 
 @jit_noalloc
-def _flow_cell(k: int, h: int, w: int, r0: int, flipv: bool, fliph: bool) -> int:
-    lane = k // (w + 1)
-    pos = k - lane * (w + 1)
-    r = r0 + 2 * lane
+def _flow_cell(k: int, h: int, w: int, r0: int, flipv: bool, fliph: bool, spacing: int) -> int:
+    per = w + spacing - 1  # a lane's cells and its connector's down to the next lane
+    lane = k // per
+    pos = k - lane * per
+    r = r0 + spacing * lane
     if pos < w:
         c = pos if lane % 2 == 0 else w - 1 - pos
     else:
-        r += 1
+        r += pos - w + 1
         c = w - 1 if lane % 2 == 0 else 0
     if flipv:
         r = h - 1 - r
@@ -141,15 +148,19 @@ def _flow_cell(k: int, h: int, w: int, r0: int, flipv: bool, fliph: bool) -> int
     return r * w + c
 
 
-def flow_path(h: int, w: int, start: tuple[int, int] = (0, 0)) -> NDArray[np.int64]:
-    """The flow path for an ``h`` x ``w`` field and ``start``, as an ``(n, 2)`` array.
+def flow_path(
+    h: int, w: int, start: tuple[int, int] = (0, 0), spacing: int = 2
+) -> NDArray[np.int64]:
+    """The flow path for an ``h`` x ``w`` field and ``start``, as an ``(n, 2)`` array; lanes
+    ``spacing`` rows apart (:func:`flow_layout`).
 
     >>> fp = flow_path(11, 11)
     >>> len(fp), [int(r * 11 + c + 1) for r, c in fp[9:14]]
     (71, [10, 11, 22, 33, 32])
     """
-    r0, _, flipv, fliph, n = flow_layout(h, w, start)
-    flat = np.array([_flow_cell(k, h, w, r0, flipv, fliph) for k in range(n)], dtype=np.int64)
+    r0, _, flipv, fliph, n = flow_layout(h, w, start, spacing)
+    cells = [_flow_cell(k, h, w, r0, flipv, fliph, spacing) for k in range(n)]
+    flat = np.array(cells, dtype=np.int64)
     return np.stack([flat // w, flat % w], axis=1)
 
 
@@ -167,6 +178,7 @@ class TraccState(NamedTuple):
     flipv: bool
     fliph: bool
     nflow: int  #: flow cells
+    spacing: int  #: rows between lanes: twice the sensor's reach (2 for the cross, the paper's)
     sweep_list: bool  #: the final sweep in the paper's list order (else nearest first)
     skip_sensed: bool
     seed_min: int  #: the fewest cells a detour's A* labels for its replans to be repairs
@@ -213,14 +225,14 @@ def _flow(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> int:
             status = walk(ag, truth, queue, -1)
             if status != RUN_OK:
                 break
-            if here(ag) == _flow_cell(k, h, w, r0, flipv, fliph):
+            if here(ag) == _flow_cell(k, h, w, r0, flipv, fliph, s.spacing):
                 prev = k
                 k += 1
             continue
         if k >= nflow:
             st[_PHASE] = 1
             break
-        t = _flow_cell(k, h, w, r0, flipv, fliph)
+        t = _flow_cell(k, h, w, r0, flipv, fliph, s.spacing)
         kt = know[t]
         cur = here(ag)
         if t == cur:
@@ -254,7 +266,9 @@ def _flow(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> int:
             cells = s.ctr[2]
             m = shortest_path(know, h, w, cur, t, s.lab, queue, s.ctr)
             # one A* (not a short case, nor the BFS), and big enough for a repair to pay
+            # (not with a wider sensor: D* Lite hears only of what the cross senses)
             ok = m > 0 and s.ctr[1] == before + 1 and s.ctr[2] - cells >= s.seed_min
+            ok = ok and not wide_sensor(ag)
             st[_LT] = t if ok else -1
             st[_LS] = cur
             st[_LB] = m
@@ -332,7 +346,7 @@ def _sweep_nearest(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[
         plan_walk(ag, m, STEP_SWEEP, goal, False)
     out = TraccState(
         s.lab, s.queue, s.ctr, st, fr, s.inc,
-        s.r0, s.flipv, s.fliph, s.nflow, s.sweep_list, s.skip_sensed, s.seed_min,
+        s.r0, s.flipv, s.fliph, s.nflow, s.spacing, s.sweep_list, s.skip_sensed, s.seed_min,
     )  # fmt: skip
     return status, out
 
@@ -354,14 +368,15 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[int, Tr
 
 
 def _init(h: int, w: int, start: int, params: dict[str, Any]) -> TraccState:
-    r0, _, flipv, fliph, nflow = flow_layout(h, w, divmod(start, w))
+    spacing = 2 * int(params.get("_reach", 1))  # each lane's footprint meets the next's
+    r0, _, flipv, fliph, nflow = flow_layout(h, w, divmod(start, w), spacing)
     lab, queue, ctr = new_scratch(h * w)
     st = np.zeros(12, np.int64)
     st[_PREV] = -1  # the flow cell the agent stands on: none yet
     st[_LT] = -1
     return TraccState(
         lab, queue, ctr, st, placeholder(), new_incremental(h * w),
-        r0, flipv, fliph, nflow, params["sweep"] == "list", bool(params["skip_sensed"]),
+        r0, flipv, fliph, nflow, spacing, params["sweep"] == "list", bool(params["skip_sensed"]),
         {"auto": SEED_MIN, "repair": 0, "search": 2**62}[params.get("replan", "auto")],
     )  # fmt: skip
 

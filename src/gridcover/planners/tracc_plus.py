@@ -61,12 +61,16 @@ from gridcover.planners._search.scratch import dag_walk, mark_unreachable, new_b
 from gridcover.sim import (
     Agent,
     Kernel,
+    footprint_cell,
+    footprint_size,
     here,
+    known_hidden,
     plan_walk,
     step,
     walk,
     walk_kind,
     walking,
+    wide_sensor,
 )
 from gridcover.trace import RUN_OK, STEP_DETOUR, STEP_FLOW, STEP_SWEEP
 
@@ -124,6 +128,24 @@ def _gain(know: NDArray[np.uint8], h: int, w: int, i: int) -> int:
 
 
 @jit_noalloc
+def _fgain(ag: Agent, wide: bool, i: int) -> int:
+    """Unknown cells in the footprint of the run's sensor at ``i`` (``wide``: a sensor other
+    than the cross, whose footprint comes from the agent's table; line of sight as far as
+    the knowledge shows it), else :func:`_gain`."""
+    know = ag.know
+    if not wide:
+        return _gain(know, ag.h, ag.w, i)
+    r = i // ag.w
+    c = i - r * ag.w
+    k = 0
+    for q in range(footprint_size(ag)):
+        j = footprint_cell(ag, r, c, q)
+        if j >= 0 and know[j] == _UNKNOWN and not known_hidden(ag, r, c, q):
+            k += 1
+    return k
+
+
+@jit_noalloc
 def _step_rc(h: int, w: int, i: int, r: int, c: int, heading: int) -> tuple[int, int, int]:
     """``(cell, row, col)`` one step from ``i`` (at ``r``, ``c``) along ``heading``; cell -1
     off the grid."""
@@ -142,12 +164,13 @@ def _lane_coord(w: int, i: int, vertical: bool) -> int:
 
 
 @jit_noalloc
-def _useful_along(
-    know: NDArray[np.uint8], h: int, w: int, i: int, heading: int, look: int
-) -> tuple[int, int]:
+def _useful_along(ag: Agent, wide: bool, i: int, heading: int, look: int) -> tuple[int, int]:
     """The first lane cell within ``look`` cells of ``i`` along ``heading``, past obstacles
     but not past the area's edge (outside cells), that is free or unknown and has something
     to sense: ``(cell, distance)``, or ``(-1, 0)``."""
+    know = ag.know
+    h = ag.h
+    w = ag.w
     x = i
     for k in range(1, look + 1):
         x = neighbour(h, w, x, heading)
@@ -156,31 +179,35 @@ def _useful_along(
         kx = know[x]
         if kx == _OBSTACLE:
             continue
-        if (kx == _FREE or kx == _UNKNOWN) and _gain(know, h, w, x) > 0:
+        if (kx == _FREE or kx == _UNKNOWN) and _fgain(ag, wide, x) > 0:
             return x, k
     return -1, 0
 
 
 @jit_noalloc
-def _lane_ready(know: NDArray[np.uint8], h: int, w: int, i: int, heading: int) -> bool:
+def _lane_ready(ag: Agent, wide: bool, i: int, heading: int) -> bool:
     """Whether the lane step from ``i`` along ``heading`` would sense something."""
-    nb = neighbour(h, w, i, heading)
+    know = ag.know
+    nb = neighbour(ag.h, ag.w, i, heading)
     return bool(
-        nb >= 0 and (know[nb] == _FREE or know[nb] == _UNKNOWN) and _gain(know, h, w, nb) > 0
+        nb >= 0 and (know[nb] == _FREE or know[nb] == _UNKNOWN) and _fgain(ag, wide, nb) > 0
     )
 
 
 @jit_noalloc
-def _unknown_along(know: NDArray[np.uint8], h: int, w: int, i: int, heading: int, look: int) -> int:
+def _unknown_along(ag: Agent, wide: bool, i: int, heading: int, look: int) -> int:
     """Unknown cells in the footprints of the lane cells within ``look`` of ``i`` along
     ``heading``, up to the first obstacle."""
+    know = ag.know
+    h = ag.h
+    w = ag.w
     x = i
     total = 0
     for _ in range(look):
         x = neighbour(h, w, x, heading)
         if x < 0 or know[x] == _OBSTACLE or know[x] == _OUTSIDE:
             break
-        total += _gain(know, h, w, x)
+        total += _fgain(ag, wide, x)
     return total
 
 
@@ -278,15 +305,13 @@ def _narrow(know: NDArray[np.uint8], h: int, w: int, i: int, r: int, c: int) -> 
 
 
 @jit_noalloc
-def _lane_heading(
-    know: NDArray[np.uint8], h: int, w: int, i: int, s: PlusState, current: int
-) -> int:
+def _lane_heading(ag: Agent, wide: bool, i: int, s: PlusState, current: int) -> int:
     """The way along the lane at ``i`` with more unknown cells ahead (``current`` if it is
     along the lane and ties)."""
     pos = SOUTH if s.vertical else EAST
     neg = NORTH if s.vertical else WEST
-    a = _unknown_along(know, h, w, i, pos, s.look)
-    b = _unknown_along(know, h, w, i, neg, s.look)
+    a = _unknown_along(ag, wide, i, pos, s.look)
+    b = _unknown_along(ag, wide, i, neg, s.look)
     if a > b:
         return pos
     if b > a:
@@ -306,6 +331,7 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
     up = WEST if vertical else NORTH  # across the lanes
     down = EAST if vertical else SOUTH
     heading = s.ctl[0]  # the lane's way on a lane, else the last move's
+    wide = wide_sensor(ag)
     status = RUN_OK
     while True:
         if walking(ag):
@@ -316,7 +342,7 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
             n = ag.ctl[0]
             if walk_kind(ag) == STEP_SWEEP:
                 if s.ctl[2] == 0 and _on_lane(w, cur, s):  # a link ended on a lane: take it up
-                    heading = _lane_heading(know, h, w, cur, s, heading)
+                    heading = _lane_heading(ag, wide, cur, s, heading)
                 elif n >= 2:
                     heading = heading_of(w, ag.path[n - 2], cur)
             continue
@@ -340,12 +366,16 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
         lanes_now = s.ctl[2] == 0
         if lanes_now and ((cc if vertical else cr) - s.offset) % s.spacing == 0:  # on a lane
             if heading != pos and heading != neg:
-                heading = _lane_heading(know, h, w, cur, s, heading)
+                heading = _lane_heading(ag, wide, cur, s, heading)
             nxt, nr, nc = _step_rc(h, w, cur, cr, cc, heading)
             if (
                 nxt >= 0
                 and know[nxt] == _FREE
-                and _open_unknown_rc(know, h, w, nxt, nr, nc) > 0  # its step senses something
+                and (  # its step senses something
+                    _fgain(ag, wide, nxt) > 0
+                    if wide
+                    else _open_unknown_rc(know, h, w, nxt, nr, nc) > 0
+                )
             ):
                 r = step(ag, truth, nxt, STEP_FLOW)
                 if r < 0:
@@ -353,7 +383,7 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
                     break
                 continue
             # the lane's next useful cell, past obstacles, if the detour there is short
-            t, k = _useful_along(know, h, w, cur, heading, s.look)
+            t, k = _useful_along(ag, wide, cur, heading, s.look)
             if t >= 0:
                 lim = k + s.slack
                 m = shortest_path_within(know, h, w, cur, t, s.lab, queue, s.ctr, lim)
@@ -373,7 +403,7 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
                 if t < 0 or know[t] == _OBSTACLE or know[t] == _OUTSIDE:
                     continue
                 back = neg if heading == pos else pos
-                if _gain(know, h, w, t) == 0 and not _lane_ready(know, h, w, t, back):
+                if _fgain(ag, wide, t) == 0 and not _lane_ready(ag, wide, t, back):
                     continue  # arriving there would sense nothing, nor would the next step
                 lim = s.spacing + s.slack
                 m = shortest_path_within(know, h, w, cur, t, s.lab, queue, s.ctr, lim)
@@ -395,8 +425,8 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
                     continue
                 if not lanes_now:
                     continue
-                hd = _lane_heading(know, h, w, t, s, heading)
-                if _gain(know, h, w, t) == 0 and _unknown_along(know, h, w, t, hd, s.look) == 0:
+                hd = _lane_heading(ag, wide, t, s, heading)
+                if _fgain(ag, wide, t) == 0 and _unknown_along(ag, wide, t, hd, s.look) == 0:
                     continue
                 r = step(ag, truth, t, STEP_FLOW)
                 if r < 0:
@@ -416,7 +446,7 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
             for turn in (3, 0, 1):
                 hd = (heading + turn) % 4
                 j = neighbour(h, w, cur, hd)
-                if j >= 0 and know[j] == _FREE and _gain(know, h, w, j) > 0:
+                if j >= 0 and know[j] == _FREE and _fgain(ag, wide, j) > 0:
                     r = step(ag, truth, j, STEP_FLOW)
                     if r < 0:
                         status = -r  # not moved: a resumed run decides from the same heading
@@ -440,7 +470,8 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
 def _init(h: int, w: int, start: int, params: dict[str, Any]) -> PlusState:
     orient = params.get("orientation", "auto")
     vertical = orient == "columns" or (orient == "auto" and h > w)
-    spacing = int(params.get("spacing", 3))
+    reach = int(params.get("_reach", 1))  # the rows (columns) the sensor reaches
+    spacing = int(params.get("spacing", 0)) or 2 * reach + 1  # 0: the footprint's height
     lab, queue, ctr = new_scratch(h * w)
     ctl = np.zeros(5, np.int64)
     ctl[0] = SOUTH if vertical else EAST
@@ -450,7 +481,7 @@ def _init(h: int, w: int, start: int, params: dict[str, Any]) -> PlusState:
         ctr,
         ctl,
         vertical,
-        1 % spacing,
+        (reach if params.get("spacing", 0) == 0 else 1) % spacing,
         spacing,
         int(params.get("look", 1)),
         int(params.get("slack", 2)),
