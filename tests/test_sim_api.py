@@ -16,6 +16,8 @@ with warnings.catch_warnings():  # newer Starlette prefers httpx2 to httpx; eith
     from starlette.testclient import TestClient
 
 import gridcover
+import gridcover.planners
+import gridcover.sensors
 from gridcover.generate import GENERATORS
 from gridcover.web import Limits, create_app
 from gridcover.web.app import STATIC
@@ -235,6 +237,163 @@ def test_result_export_is_the_json_contract(client):
     assert got["schema"] == "gridcover.result/1"
     for key in ("path", "step_kinds", "blocked", "unsensed", "obstacles_found", "status"):
         assert got[key] == want[key], key
+
+
+def _same_run(j: dict, want: gridcover.CoverageResult) -> None:
+    """The API's compact run is the library's result for the same inputs."""
+    w = want.grid.width
+    flat = want.path[:, 0] * w + want.path[:, 1]
+    assert i32(j["path"]).tolist() == flat.tolist()
+    assert list(np.frombuffer(base64.b64decode(j["kinds"]), np.uint8)) == want.step_kinds.tolist()
+    for key in ("unsensed", "blocked", "obstacles_found"):
+        cells = getattr(want, key)
+        assert i32(j[key]).tolist() == (cells[:, 0] * w + cells[:, 1]).tolist(), key
+    meta = want.to_dict_meta()
+    assert j["meta"]["sensor"] == meta["sensor"] and j["meta"]["status"] == meta["status"]
+    assert j["meta"].get("motion", 4) == meta.get("motion", 4)
+    got_m = {k: v for k, v in j["meta"]["metrics"].items() if k != "seconds"}
+    assert got_m == {k: v for k, v in meta["metrics"].items() if k != "seconds"}
+
+
+def _rooms() -> gridcover.Grid:
+    return GENERATORS["rooms"](24, 30, seed=5)
+
+
+@pytest.mark.parametrize("sensor", ["disc:2", "square", "square:2", "disc:3:los"])
+@pytest.mark.parametrize("make", [fig4, _rooms], ids=["fig4", "rooms"])
+def test_run_with_a_sensor_matches_the_library(client, sensor, make):
+    g = make()
+    r = client.post("/api/run", json={"field": field(g), "planner": "tracc", "sensor": sensor})
+    assert r.status_code == 200, r.text
+    j = r.json()
+    want = gridcover.cover(g, start=g.default_start(), planner="tracc", sensor=sensor)
+    _same_run(j, want)
+    assert j["meta"]["sensor"] == gridcover.sensors.parse_sensor(sensor).name
+    # the footprint the page draws and senses with is the library's sensor
+    sens = gridcover.sensors.parse_sensor(sensor)
+    fp = j["footprint"]
+    assert fp["name"] == sens.name and fp["los"] == sens.los
+    assert fp["offsets"] == sens.offsets.tolist() and fp["offsets"][0] == [0, 0]
+    if sens.los:
+        ptr, cells = sens.rays
+        assert fp["ray_ptr"] == ptr.tolist() and fp["ray_cells"] == cells.tolist()
+    else:
+        assert fp["ray_ptr"] is None
+
+
+def test_a_sensor_changes_the_run(client):
+    """Not a vacuous match: the sensors give different runs on the same field."""
+    g = _rooms()
+    got = {
+        s: i32(client.post("/api/run", json={"field": field(g), "sensor": s}).json()["path"])
+        for s in ("cross", "disc:2", "square")
+    }
+    assert len({a.tobytes() for a in got.values()}) == 3
+    j = client.post("/api/run", json={"field": field(g)}).json()
+    assert j["meta"]["sensor"] == "cross" and len(j["footprint"]["offsets"]) == 5
+
+
+def test_a_sensor_wider_than_the_field_is_capped_as_the_library_caps_it(client):
+    g = gridcover.Grid(np.zeros((3, 4), np.uint8))
+    j = client.post("/api/run", json={"field": field(g), "sensor": "disc:9"}).json()
+    want = gridcover.cover(g, sensor="disc:9")
+    assert j["meta"]["sensor"] == want.sensor == j["footprint"]["name"]
+    _same_run(j, want)
+
+
+def test_meta_lists_each_planners_sensors_and_motions(client):
+    m = client.get("/api/meta").json()
+    for p in m["planners"]:
+        spec = gridcover.planners.PLANNERS[p["name"]]
+        assert p["sensors"] == list(spec.sensors), p["name"]
+        assert p["motions"] == list(spec.motions), p["name"]
+
+
+def _motion8_planners() -> list[str]:
+    return [n for n, s in gridcover.planners.PLANNERS.items() if 8 in s.motions]
+
+
+def test_run_with_motion_8_matches_the_library(client):
+    names = _motion8_planners()
+    if not names:
+        pytest.skip("no planner declares motion 8 yet")
+    g = _rooms()
+    for name in names:
+        for sensor in ("cross", "disc:2:los"):
+            body = {"field": field(g), "planner": name, "sensor": sensor, "motion": 8}
+            r = client.post("/api/run", json=body)
+            assert r.status_code == 200, r.text
+            want = gridcover.cover(g, planner=name, sensor=sensor, motion=8)
+            _same_run(r.json(), want)
+            assert r.json()["meta"]["motion"] == 8
+            assert want.metrics["length"] > want.metrics["moves"]  # it took diagonal steps
+    r = client.post("/api/result", json={"field": field(g), "sensor": "disc:2", "motion": 8})
+    got = r.json()
+    want = gridcover.cover(g, sensor="disc:2", motion=8)
+    assert (got["sensor"], got["motion"]) == ("disc:2", 8)
+    assert got["path"] == want.path.tolist()
+
+
+@pytest.fixture
+def cross_only():
+    """A planner that declares only the cross and 4 moves (BSA's kernel)."""
+    from gridcover.planners import PlannerSpec, register, unregister
+
+    register(
+        PlannerSpec(
+            "cross-only",
+            "BSA, declared for the cross only",
+            "test",
+            "gridcover.planners.bsa",
+            sensors=("cross",),
+            motions=(4,),
+        )
+    )
+    yield "cross-only"
+    unregister("cross-only")
+
+
+def test_an_unsupported_sensor_or_motion_is_refused_clearly(client, cross_only):
+    f = field(fig4())
+    r = client.post("/api/run", json={"field": f, "planner": cross_only, "sensor": "disc:2"})
+    assert r.status_code == 400
+    msg = error_of(r)
+    assert "cross-only does not run with sensor disc:2" in msg and "supports: cross" in msg
+    r = client.post("/api/run", json={"field": f, "planner": cross_only, "motion": 8})
+    assert r.status_code == 400 and "does not run with motion 8" in error_of(r)
+    four_only = [n for n, s in gridcover.planners.PLANNERS.items() if 8 not in s.motions]
+    r = client.post("/api/run", json={"field": f, "planner": four_only[0], "motion": 8})
+    assert r.status_code == 400
+    assert f"{four_only[0]} does not run with motion 8 (it supports: 4)" in error_of(r)
+    # the export is refused the same way
+    r = client.post("/api/result", json={"field": f, "planner": cross_only, "sensor": "square"})
+    assert r.status_code == 400 and "does not run with sensor square" in error_of(r)
+    # what the planner declares passes the server's check (the worker processes, started
+    # before the test registered it, do not know the planner: that is their refusal)
+    r = client.post("/api/run", json={"field": f, "planner": cross_only, "sensor": "cross"})
+    assert "does not run with" not in error_of(r)
+
+
+@pytest.mark.parametrize(
+    ("body", "words"),
+    [
+        ({"sensor": "disc"}, "disc needs a radius"),
+        ({"sensor": "disc:0"}, "at least 1"),
+        ({"sensor": "square:2.5"}, "whole number"),
+        ({"sensor": "ring:2"}, "expected cross, square"),
+        ({"sensor": "disc:NaN"}, "radius"),
+        ({"sensor": "cross:3"}, "cross takes no radius"),
+        ({"sensor": 3}, "sensor must be a spec"),
+        ({"sensor": ["disc", 2]}, "sensor must be a spec"),
+        ({"motion": 6}, "motion must be 4 or 8"),
+        ({"motion": "8"}, "motion must be 4 or 8"),
+        ({"motion": True}, "motion must be 4 or 8"),
+    ],
+)
+def test_bad_sensor_and_motion_are_one_line_refusals(client, body, words):
+    r = client.post("/api/run", json={"field": field(fig4()), **body})
+    assert r.status_code == 400, r.text
+    assert words in error_of(r)
 
 
 def _bad_cells(n: int) -> str:

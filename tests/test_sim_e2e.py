@@ -340,3 +340,218 @@ def test_server_survives_garbage_and_serves_users_concurrently(server):
         assert got[s] == gridcover.cover(g).metrics["moves"], s
     with urllib.request.urlopen(server, timeout=5) as r:
         assert r.status == 200
+
+
+# ------------------------------------------------------------------ sensors and motion
+
+SENSOR_SHOT = ROOT / "docs" / "figures" / "sim-sensor.png"
+
+
+def pick_robot(page, kind: str, radius: int | None = None, los: bool = False, motion: int = 4):
+    page.locator("#pA-sensor").select_option(kind)
+    if radius is not None:
+        page.locator("#pA-radius").fill(str(radius))
+    page.locator("#pA-los").set_checked(los)
+    if motion != 4:
+        page.locator("#pA-motion").select_option(str(motion))
+
+
+def seek(page, k: int) -> None:
+    page.locator("#scrub").evaluate(
+        "(el, k) => { el.value = String(k); el.dispatchEvent(new Event('input')); }", k
+    )
+
+
+def footprint_at(grid: np.ndarray, sensor, r: int, c: int) -> list[tuple[int, int, bool]]:
+    """The footprint's cells on the grid from (r, c), each with whether it is in sight, by
+    the sensor's own tables: an obstacle on the ray hides a cell; off-grid cells block
+    nothing."""
+    h, w = grid.shape
+    ptr, rays = sensor.rays
+    out = []
+    for q, (dr, dc) in enumerate(sensor.offsets.tolist()):
+        if not (0 <= r + dr < h and 0 <= c + dc < w):
+            continue
+        ray = rays[ptr[q] : ptr[q + 1]].tolist() if sensor.los else []
+        hidden = any(0 <= r + a < h and 0 <= c + b < w and grid[r + a, c + b] == 1 for a, b in ray)
+        out.append((r + dr, c + dc, not hidden))
+    return out
+
+
+PIXEL = """(cv, a) => {  // the canvas pixel near the bottom-right corner of cell (r, c)
+  const [r, c, h, w] = a, cs = Math.min(cv.width / w, cv.height / h) * 0.98;
+  const x = Math.round(cv.width / 2 + (c + 0.85 - w / 2) * cs);
+  const y = Math.round(cv.height / 2 + (r + 0.85 - h / 2) * cs);
+  return Array.from(cv.getContext("2d").getImageData(x, y, 1, 1).data);
+}"""
+
+
+def pixel(page, r: int, c: int, h: int, w: int) -> list[int]:
+    return page.locator("#paneA canvas").evaluate(PIXEL, [r, c, h, w])
+
+
+def test_pickers_offer_what_each_planner_declares(page):
+    from gridcover.planners import PLANNERS
+
+    for name, spec in PLANNERS.items():
+        page.locator("#planner").select_option(name)
+        kinds = page.locator("#pA-sensor option").evaluate_all("(os) => os.map((o) => o.value)")
+        assert kinds == [k for k in ("cross", "square", "disc") if k in spec.sensors], name
+        motions = page.locator("#pA-motion option").evaluate_all("(os) => os.map((o) => o.value)")
+        assert motions == [str(m) for m in spec.motions], name
+        assert page.locator("#pA-motion").is_disabled() == (len(spec.motions) < 2), name
+    page.locator("#planner").select_option("tracc")
+    pick_robot(page, "disc", 3, los=True)
+    assert page.inner_text("#pA-spec") == "disc:3:los"
+    pick_robot(page, "square", 1)
+    assert page.inner_text("#pA-spec") == "square"
+    pick_robot(page, "cross")
+    assert page.locator("#pA-radius").is_disabled() and page.inner_text("#pA-spec") == "cross"
+
+
+def test_a_sensor_run_draws_its_footprint_and_matches_the_library(page):
+    from gridcover.sensors import parse_sensor
+
+    page.get_by_label("Scenario").select_option("paper-fig4")
+    wait_status(page, "paper-fig4")
+    pick_robot(page, "disc", 3, los=True)
+    page.get_by_role("button", name="Run").click()
+    wait_status(page, "tracc: complete")
+    page.get_by_role("button", name="Pause").click()
+    g = gridcover.get_scenario("paper-fig4").grid()
+    want = gridcover.cover(g, sensor="disc:3:los")
+    sens = parse_sensor("disc:3:los")
+    assert "sensor disc:3:los" in page.inner_text("#paneA .pane-sub")
+    # a step where an obstacle hides part of the footprint
+    path = want.path.tolist()
+    k = next(
+        j
+        for j, (r, c) in enumerate(path)
+        if j > 3 and not all(seen for *_, seen in footprint_at(g.cells, sens, r, c))
+    )
+    seek(page, k)
+    r, c = path[k]
+    cells = footprint_at(g.cells, sens, r, c)
+    n, seen = len(cells), sum(x[2] for x in cells)
+    ds = page.locator("#paneA").evaluate("(e) => ({...e.dataset})")
+    assert ds == {"footprint": "disc:3:los", "footprintCells": str(n), "footprintSeen": str(seen)}
+    # drawn: a cell of the footprint in sight is shaded, one outside it is not
+    inside = next((i, j) for i, j, ok in cells if ok and (i, j) != (r, c))
+    on_fp = {(i, j) for i, j, _ in cells}
+    outside = next((i, j) for i in range(11) for j in range(11) if (i, j) not in on_fp)
+    on_in, on_out = pixel(page, *inside, 11, 11), pixel(page, *outside, 11, 11)
+    page.get_by_label("footprint", exact=True).uncheck()
+    off_in, off_out = pixel(page, *inside, 11, 11), pixel(page, *outside, 11, 11)
+    assert on_out == off_out
+    assert on_in != off_in and on_in[0] - on_in[2] > off_in[0] - off_in[2] + 20  # orange tint
+    page.get_by_label("footprint", exact=True).check()
+    # at the end the page's knowledge is the run's: the same cells sensed and not
+    page.get_by_role("button", name="To end").click()
+    assert log_ids(page) == want.ids()
+    m = want.metrics
+    assert metric(page, "paneA", "Moves") == str(m["moves"])
+    assert metric(page, "paneA", "Sensing coverage") == f"{100 * m['coverage']:.2f} %"
+    assert metric(page, "paneA", "Sensed") == f"{m['sensed']} / {m['sensable']}"
+    assert metric(page, "paneA", "Not scanned") == str(len(want.unsensed))
+    assert metric(page, "paneA", "Redundancy Rr") == f"{100 * m['flow_redundancy']:.2f} %"
+    assert metric(page, "paneA", "Obstacles found") == str(len(want.obstacles_found))
+    assert metric(page, "paneA", "Turns") == str(m["turns"])
+
+
+def _length(x: float) -> str:
+    return str(round(x)) if abs(x - round(x)) < 1e-9 else f"{x:.2f}"
+
+
+def test_motion_8_with_a_line_of_sight_disc_on_a_field_with_obstacles(page):
+    from gridcover.planners import PLANNERS
+
+    motion = 8 if 8 in PLANNERS["tracc"].motions else 4
+    page.locator("#rows").fill("24")
+    page.locator("#cols").fill("32")
+    page.locator("#genKind").select_option("random")
+    page.locator("#genSeed").fill("4")
+    page.get_by_role("button", name="Generate").click()
+    wait_status(page, "generated random-24x32")
+    pick_robot(page, "disc", 3, los=True, motion=motion)
+    page.get_by_role("button", name="Run").click()
+    wait_status(page, "tracc: complete")
+    page.get_by_role("button", name="Pause").click()
+    g = gridcover.generate.random_field(24, 32, seed=4)
+    kw = {"motion": 8} if motion == 8 else {}
+    want = gridcover.cover(g, start=(0, 0), sensor="disc:3:los", **kw)
+    page.get_by_role("button", name="To end").click()
+    assert log_ids(page) == want.ids()
+    m = want.metrics
+    for name, key in (("Moves", "moves"), ("Turns", "turns"), ("Visited", "visited")):
+        assert metric(page, "paneA", name) == str(m[key]), name
+    assert metric(page, "paneA", "Length") == _length(m.get("length", m["moves"]))
+    assert metric(page, "paneA", "Sensing coverage") == f"{100 * m['coverage']:.2f} %"
+    assert metric(page, "paneA", "Not scanned") == str(len(want.unsensed))
+    assert metric(page, "paneA", "Redundancy Rr") == f"{100 * m['flow_redundancy']:.2f} %"
+    if motion == 8:
+        assert m["length"] > m["moves"]  # diagonal steps, drawn corner to corner
+        assert f"motion {motion}" in page.inner_text("#paneA .pane-sub")
+    seek(page, round(0.4 * m["moves"]))
+    page.mouse.move(5, 5)
+    SENSOR_SHOT.parent.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SENSOR_SHOT))
+
+
+def test_bad_sensor_input_is_a_message_in_the_page(page):
+    page.get_by_label("Scenario").select_option("paper-fig4")
+    wait_status(page, "paper-fig4")
+    pick_robot(page, "disc", 0)
+    page.get_by_role("button", name="Run").click()
+    msg = wait_status(page, "error:")
+    assert "disc:0" in msg and "at least 1" in msg and "Traceback" not in msg
+    pick_robot(page, "square", 1)
+    page.locator("#pA-radius").fill("2.5")
+    page.get_by_role("button", name="Run").click()
+    page.wait_for_function("() => document.getElementById('status').textContent.includes('2.5')")
+    assert "whole number" in page.inner_text("#status")
+    # a permalink asking for what the planner does not run with says so
+    url = page.url.split("#")[0] + "#v=1&src=scenario:paper-fig4&p=bsa&s=disc:2&m=8"
+    page.goto("about:blank")
+    page.goto(url)
+    page.wait_for_selector("body[data-ready='1']")
+    msg = wait_status(page, "error:")
+    assert "bsa does not run with" in msg and "motion 8" in msg
+
+
+def test_compare_two_sensors_and_the_permalink_keeps_them(page, browser):
+    from gridcover.planners import PLANNERS
+
+    motion = 8 if 8 in PLANNERS["tracc"].motions else 4
+    page.get_by_label("Scenario").select_option("paper-fig3")
+    wait_status(page, "paper-fig3")
+    pick_robot(page, "disc", 2, motion=motion)
+    page.get_by_label("Second planner").select_option("tracc")
+    page.locator("#pB-sensor").select_option("square")
+    page.locator("#pB-radius").fill("1")  # square:1 is the square
+    page.get_by_role("button", name="Compare").click()
+    wait_status(page, "tracc: complete")
+    page.get_by_role("button", name="Pause").click()
+    page.get_by_role("button", name="To end").click()
+    g = gridcover.get_scenario("paper-fig3").grid()
+    kw = {"motion": 8} if motion == 8 else {}
+    a = gridcover.cover(g, sensor="disc:2", **kw)
+    b = gridcover.cover(g, sensor="square")
+    assert log_ids(page, "Traversal log") == a.ids()
+    assert log_ids(page, "Traversal log B") == b.ids()
+    assert "sensor square · motion 4" in page.inner_text("#paneB .pane-sub")
+    for pane, want in (("paneA", a), ("paneB", b)):
+        assert metric(page, pane, "Turns") == str(want.metrics["turns"])
+        assert metric(page, pane, "Not scanned") == str(len(want.unsensed))
+    assert page.locator("#paneB").evaluate("(e) => e.dataset.footprint") == "square"
+    page.get_by_role("button", name="Permalink").click()
+    page.wait_for_function("() => document.getElementById('permalinkOut').value !== ''")
+    url = page.locator("#permalinkOut").input_value()
+    other = browser.new_page(viewport={"width": 1200, "height": 800})
+    other.goto(url)
+    wait_status(other, "tracc: complete")
+    assert other.inner_text("#pA-spec") == "disc:2" and other.inner_text("#pB-spec") == "square"
+    assert other.locator("#pA-motion").input_value() == str(motion)
+    other.get_by_role("button", name="To end").click()
+    assert log_ids(other, "Traversal log") == a.ids()
+    assert log_ids(other, "Traversal log B") == b.ids()
+    other.close()

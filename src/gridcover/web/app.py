@@ -8,7 +8,8 @@ Endpoints (``docs/sim.md``):
 * ``GET /api/scenario/{name}`` — a built-in field.
 * ``POST /api/generate`` — ``{"kind", "height", "width", "seed", ...}`` → a field.
 * ``POST /api/upload`` — multipart ``files`` (a map, or a ROS YAML with its image) → a field.
-* ``POST /api/run`` — ``{"field", "planner", "params", "budget"?}`` → the run, compact.
+* ``POST /api/run`` — ``{"field", "planner", "params", "sensor"?, "motion"?, "budget"?}`` →
+  the run, compact, with the sensor's footprint (offsets and line-of-sight rays).
 * ``POST /api/result`` — the same request → the ``gridcover.result/1`` JSON, as a download.
 
 A field travels as ``{"name", "height", "width", "cells", "start"}`` with ``cells`` the
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import base64
 import binascii
+import functools
 import json
 import warnings
 from collections.abc import AsyncIterator, Awaitable, Callable, MutableMapping
@@ -222,9 +224,62 @@ async def _json_body(request: Request) -> dict[str, Any]:
 
 
 def _planner_json() -> list[dict[str, Any]]:
+    """The registry for the page: each planner's :meth:`PlannerSpec.to_dict`, plus the sensor
+    kinds and motion models it runs with (the page offers only those)."""
     from gridcover.planners import PLANNERS
 
-    return [spec.to_dict() for spec in PLANNERS.values()]
+    out = []
+    for spec in PLANNERS.values():
+        d = spec.to_dict()  # it lists them itself; the page relies on them
+        d.setdefault("sensors", list(spec.sensors))
+        d.setdefault("motions", [int(m) for m in getattr(spec, "motions", (4,))])
+        out.append(d)
+    return out
+
+
+def _check_sensor(spec: Any, value: Any) -> Any:
+    """The run's :class:`~gridcover.sensors.Sensor` (through the planner's own check: a bad
+    spec, or a kind the planner does not run with, is a one-line 400)."""
+    if value is not None and not isinstance(value, str):
+        raise ApiError(
+            400,
+            f"sensor must be a spec such as cross, square:2 or disc:3:los, got {json.dumps(value)}",
+        )
+    return spec.check_sensor(value)
+
+
+def _check_motion(spec: Any, body: dict[str, Any]) -> int:
+    """The run's motion model, 4 or 8, one the planner declares."""
+    m = body.get("motion", 4)
+    if isinstance(m, bool) or m not in (4, 8):
+        raise ApiError(400, f"motion must be 4 or 8, got {json.dumps(m)}")
+    check = getattr(spec, "check_motion", None)
+    if check is not None:
+        check(m)  # the library's own one-line refusal
+    motions = tuple(getattr(spec, "motions", (4,)))
+    if m not in motions:
+        raise ApiError(
+            400,
+            f"planner {spec.name} does not run with motion {m} "
+            f"(it supports: {', '.join(map(str, motions))})",
+        )
+    return int(m)
+
+
+@functools.lru_cache(maxsize=64)
+def footprint_json(sensor: Any) -> dict[str, Any]:
+    """A sensor's footprint for the page: its canonical ``name``, ``los``, the ``offsets``
+    ``[[drow, dcol], …]`` (the agent's cell first) and, for line of sight, each offset's ray
+    — the offsets ``ray_cells[ray_ptr[q]:ray_ptr[q + 1]]`` that block it when an obstacle
+    (:meth:`gridcover.sensors.Sensor.rays`)."""
+    ptr, cells = sensor.rays if sensor.los else (None, None)
+    return {
+        "name": sensor.name,
+        "los": bool(sensor.los),
+        "offsets": sensor.offsets.tolist(),
+        "ray_ptr": ptr.tolist() if ptr is not None else None,
+        "ray_cells": cells.tolist() if cells is not None else None,
+    }
 
 
 def create_app(
@@ -332,6 +387,7 @@ def create_app(
 
     async def run(request: Request) -> Response:
         job = await _job(request, "run")
+        footprint = job.pop("footprint")
         out = await anyio.to_thread.run_sync(runs.run, job)
 
         def b64(b: bytes) -> str:
@@ -340,6 +396,7 @@ def create_app(
         return JSONResponse(
             {
                 "meta": out["meta"],
+                "footprint": footprint,
                 "path": b64(out["path"]),
                 "kinds": b64(out["kinds"]),
                 "obstacles_found": b64(out["obstacles_found"]),
@@ -350,6 +407,7 @@ def create_app(
 
     async def result(request: Request) -> Response:
         job = await _job(request, "json")
+        job.pop("footprint", None)
         text = await anyio.to_thread.run_sync(runs.run, job)
         return Response(
             text,
@@ -361,7 +419,7 @@ def create_app(
         from gridcover.planners import get_planner
 
         body = await _json_body(request)
-        unknown = set(body) - {"field", "planner", "params", "budget"}
+        unknown = set(body) - {"field", "planner", "params", "sensor", "motion", "budget"}
         if unknown:
             raise ApiError(400, f"unknown field(s) in the request: {', '.join(sorted(unknown))}")
         grid, start = _parse_field(body.get("field"), lim)
@@ -373,6 +431,8 @@ def create_app(
         if not isinstance(params, dict):
             raise ApiError(400, "params must be an object of NAME: VALUE")
         values = spec.resolve_params(params)
+        sensor = _check_sensor(spec, body.get("sensor")).capped(grid.height, grid.width)
+        motion = _check_motion(spec, body)
         budget = body.get("budget")
         if budget is not None:
             budget = _int(body, "budget", 0, 2**31 - 1)
@@ -385,7 +445,10 @@ def create_app(
             "name": grid.name,
             "planner": spec.name,
             "params": values,
+            "sensor": sensor.name,
+            "motion": motion,
             "budget": budget,
+            "footprint": footprint_json(sensor) if op == "run" else None,
         }
 
     async def on_api_error(request: Request, exc: Exception) -> Response:

@@ -10,10 +10,12 @@ Protocol on each worker's pipe: the worker sends ``("ready",)`` once TRACC's ker
 compiled (or loaded from numba's disk cache); then for each job it receives it answers
 ``("ok", payload)``, ``("user", message)`` for a :class:`GridcoverError`, or
 ``("fail", message)`` for anything else. A job for a planner the worker has not warmed up
-yet is first answered ``("compiling",)`` and, once compiled, ``("warm",)``. Once ready, a
-worker warms up every other planner in a background thread (:func:`gridcover.api.warmup`),
-the workers in different orders so that on a first start they share the compiling; a job
-never waits for it (the kernels run without the GIL), except for its own planner.
+(or for a sensor or motion model whose kernel variant it has not: the footprint's, for
+any sensor but the cross) is first answered ``("compiling",)`` and, once compiled,
+``("warm",)``. Once ready, a worker warms up every other planner in a background thread
+(:func:`gridcover.api.warmup`), then every planner's footprint variant, the workers in
+different orders so that on a first start they share the compiling; a job never waits for
+it (the kernels run without the GIL), except for its own planner and variant.
 """
 
 from __future__ import annotations
@@ -55,7 +57,15 @@ def execute(job: dict[str, Any]) -> Any:
     cells = np.frombuffer(job["cells"], np.uint8).reshape(h, w)
     start = (int(job["start"][0]), int(job["start"][1]))
     grid = Grid(cells, start=start, name=str(job.get("name", "<sim>")))
-    r = cover(grid, start=start, planner=job["planner"], budget=job.get("budget"), **job["params"])
+    r = cover(
+        grid,
+        start=start,
+        planner=job["planner"],
+        budget=job.get("budget"),
+        sensor=job.get("sensor"),
+        **_motion_kw(job.get("motion")),
+        **job["params"],
+    )
     if job.get("op") == "json":
         buf = io.StringIO()
         r.write_json(buf)
@@ -76,32 +86,65 @@ def execute(job: dict[str, Any]) -> Any:
     }
 
 
+def _motion_kw(motion: Any) -> dict[str, Any]:
+    """``motion=`` for :func:`gridcover.cover` when it is not the 4-move default (so a
+    library without motion models still runs every 4-move job)."""
+    return {} if motion in (None, 4) else {"motion": int(motion)}
+
+
+def _warm_key(planner: str, sensor: str | None = None, motion: int | None = None) -> str:
+    """What a run needs compiled: its planner, in the kernels' variant for its sensor (the
+    cross's, or the footprint's for any other) and its motion model."""
+    wide = not str(sensor or "cross").startswith("cross")
+    m = int(motion or 4)
+    return planner + (" <footprint>" if wide else "") + (f" <motion {m}>" if m != 4 else "")
+
+
 _WARM: set[str] = set()
 _WARM_LOCK = threading.Lock()
 
 
-def _warm_up(name: str) -> None:
-    """Compile (or load from the disk cache) planner ``name`` on a tiny field, once."""
-    from gridcover.api import warmup
-
+def _warm_up(name: str, sensor: str | None = None, motion: int | None = None) -> None:
+    """Compile (or load from the disk cache) planner ``name`` on a tiny field, once per
+    variant (:func:`_warm_key`): for the cross and 4 moves with :func:`gridcover.api.warmup`,
+    else with one run of that sensor kind and motion."""
+    key = _warm_key(name, sensor, motion)
     with _WARM_LOCK:  # the background warm-up and a job may want the same planner
-        if name in _WARM:
+        if key in _WARM:
             return
         with contextlib.suppress(Exception):  # one that fails here fails again, later
-            warmup([name])
-        _WARM.add(name)
+            if key == name:
+                from gridcover.api import warmup
+
+                warmup([name])
+            else:
+                from gridcover.api import cover
+
+                wide = key.startswith(name + " <footprint>")
+                field = np.zeros((3, 3), np.uint8)
+                r = cover(
+                    field,
+                    start=(0, 0),
+                    planner=name,
+                    sensor="square" if wide else None,
+                    **_motion_kw(motion),
+                )
+                r.write_json(io.StringIO())
+        _WARM.add(key)
 
 
 def _warm_the_rest(order: int) -> None:
     """Warm up every registered planner, starting ``order`` places into the list, so that
     two workers starting together compile different planners first (the other then loads
-    them from numba's disk cache)."""
+    them from numba's disk cache): first the cross's variants, then the footprint's."""
     from gridcover.planners import planner_names
 
     names = planner_names()
     k = order % max(1, len(names))
     for name in names[k:] + names[:k]:
         _warm_up(name)
+    for name in names[k:] + names[:k]:
+        _warm_up(name, "square")
 
 
 def _worker(conn: Connection, order: int = 0) -> None:  # pragma: no cover - a child process
@@ -115,9 +158,10 @@ def _worker(conn: Connection, order: int = 0) -> None:  # pragma: no cover - a c
             job = conn.recv()
         except (EOFError, OSError):
             return  # the server went away
-        if job.get("planner") not in _WARM:
+        name, sensor, motion = str(job.get("planner")), job.get("sensor"), job.get("motion")
+        if _warm_key(name, sensor, motion) not in _WARM:
             conn.send(("compiling",))  # not counted in the run's time
-            _warm_up(str(job.get("planner")))
+            _warm_up(name, sensor, motion)
             conn.send(("warm",))  # the time-out counts from here
         try:
             conn.send(("ok", execute(job)))

@@ -20,6 +20,7 @@
     unsafe: rgba("#c2412d"), vflow: rgba("#cfe3fb"), vdiv: rgba("#d3f0cf"),
   };
   const INK = { flow: "#1f6fd6", div: "#1f9d48", agent: "#ff8c00", blocked: "#d6336c",
+    fpShade: "rgba(255,140,0,0.22)", fpHidden: "rgba(120,60,0,0.55)",
     grid: "rgba(40,50,65,0.16)", label: "rgba(40,50,65,0.45)", start: "#1d2733" };
 
   // ---------------------------------------------------------------- helpers
@@ -83,11 +84,55 @@
     fieldVersion: 0,
     tool: "paint",
     showTruth: true,
+    showFootprint: true,
     view: { zoom: 1, cx: 0, cy: 0 },   // zoom relative to "fit", centre in cell units
     panes: [],
     compare: false,
     k: 0, maxK: 0, playing: false, speed: 25, acc: 0, last: 0,
   };
+
+  // ---------------------------------------------------------------- the sensor's footprint
+  // The server sends the run's sensor as its offsets (the agent's cell first) and, for line
+  // of sight, each offset's ray: the offsets whose obstacle hides it (gridcover.sensors).
+  // Sensing from a cell = every in-bounds offset not yet sensed whose ray holds no obstacle
+  // of the truth (off the grid and outside cells block nothing), as the library senses.
+  const CROSS_FP = { name: "cross", los: false, offsets: [[0, 0], [-1, 0], [0, -1], [0, 1], [1, 0]], ray_ptr: null, ray_cells: null };
+  function compileFootprint(fp, w) {
+    const k = fp.offsets.length, dr = new Int32Array(k), dc = new Int32Array(k), fd = new Int32Array(k);
+    let R = 0;
+    const inFp = new Set();
+    for (let q = 0; q < k; q++) {
+      dr[q] = fp.offsets[q][0]; dc[q] = fp.offsets[q][1]; fd[q] = dr[q] * w + dc[q];
+      R = Math.max(R, Math.abs(dr[q]), Math.abs(dc[q]));
+      inFp.add(dr[q] + "," + dc[q]);
+    }
+    const los = !!fp.los && !!fp.ray_ptr;
+    const ptr = los ? Int32Array.from(fp.ray_ptr) : null;
+    const nc = los ? fp.ray_cells.length : 0;
+    const rr = new Int32Array(nc), rc = new Int32Array(nc), rf = new Int32Array(nc);
+    for (let p = 0; p < nc; p++) { rr[p] = fp.ray_cells[p][0]; rc[p] = fp.ray_cells[p][1]; rf[p] = rr[p] * w + rc[p]; }
+    const cross = k === 5 && CROSS_FP.offsets.every(([a, b]) => inFp.has(a + "," + b));
+    return { name: fp.name, k, dr, dc, fd, R, los, ptr, rr, rc, rf, inFp, cross };
+  }
+  // whether offset q of footprint F, seen from (r, c) of field f, is hidden by an obstacle
+  function rayBlocked(F, f, i, r, c, q, interior) {
+    if (!F.los) return false;
+    const cells = f.cells, h = f.h, w = f.w;
+    for (let p = F.ptr[q]; p < F.ptr[q + 1]; p++) {
+      if (interior) { if (cells[i + F.rf[p]] === OBST) return true; continue; }
+      const br = r + F.rr[p], bc = c + F.rc[p];
+      if (br >= 0 && br < h && bc >= 0 && bc < w && cells[br * w + bc] === OBST) return true;
+    }
+    return false;
+  }
+
+  // a step's heading from the signs of its row and column change, in 45-degree units
+  // clockwise from east (0 east, 1 south-east, 2 south, ... 7 north-east); -1: no change
+  function heading8(dr, dc) {
+    if (dr === 0) return dc === 0 ? -1 : dc > 0 ? 0 : 4;
+    if (dr > 0) return dc === 0 ? 2 : dc > 0 ? 1 : 3;
+    return dc === 0 ? 6 : dc > 0 ? 7 : 5;
+  }
 
   // ---------------------------------------------------------------- a run's playback state
   class Playback {
@@ -98,6 +143,10 @@
       this.visited = new Uint8Array(n);
       this.laneCnt = new Uint8Array(n);
       this.laneLast = new Int32Array(n);
+      this.F = compileFootprint(run.footprint || CROSS_FP, field.w);
+      this.motion = run.meta.motion || run.motion || 4;
+      // Rr's denominator stays the cross's whatever the sensor (gridcover.metrics)
+      this.crossSeen = this.F.cross ? null : new Uint8Array(n);
       let inside = 0;
       for (let i = 0; i < n; i++) if (field.cells[i] !== OUT) inside++;
       this.inside = inside;
@@ -105,8 +154,11 @@
     }
     reset() {
       this.sensed.fill(0); this.visited.fill(0); this.laneCnt.fill(0); this.laneLast.fill(0);
+      if (this.crossSeen) this.crossSeen.fill(0);
+      this.crossInside = 0;
       this.k = -1; this.visitedCount = 0; this.sensedInside = 0; this.found = 0; this.turns = 0;
       this.redundant = 0; this.prevD = 0; this.prevHoriz = false; this.lane = 0;
+      this.prevHead = -1; this.length = 0;
     }
     // advance to step k (index into the path); returns true if it had to start over
     seek(k, paint) {
@@ -123,6 +175,38 @@
       const t = this.f.cells[x];
       if (t !== OUT) { this.sensedInside++; if (t === OBST) this.found++; }
       if (paint) paint(x);
+    }
+    crossSee(x) {
+      if (this.crossSeen[x]) return;
+      this.crossSeen[x] = 1;
+      if (this.f.cells[x] !== OUT) this.crossInside++;
+    }
+    // sense from cell i (row r, column c) with the run's footprint
+    senseFrom(i, r, c, paint) {
+      const F = this.F, f = this.f, h = f.h, w = f.w, R = F.R, sensed = this.sensed;
+      const interior = r - R >= 0 && r + R < h && c - R >= 0 && c + R < w;
+      for (let q = 0; q < F.k; q++) {
+        let j;
+        if (interior) j = i + F.fd[q];
+        else {
+          const rr = r + F.dr[q], cc = c + F.dc[q];
+          if (rr < 0 || rr >= h || cc < 0 || cc >= w) continue;
+          j = rr * w + cc;
+        }
+        if (sensed[j]) continue;
+        if (F.los && rayBlocked(F, f, i, r, c, q, interior)) continue;
+        this.sense(j, paint);
+      }
+    }
+    // the footprint's cells around cell i: [flat index, in sight] for each in-bounds offset
+    footprintAt(i) {
+      const F = this.F, f = this.f, w = f.w, h = f.h, r = (i / w) | 0, c = i - r * w, out = [];
+      for (let q = 0; q < F.k; q++) {
+        const rr = r + F.dr[q], cc = c + F.dc[q];
+        if (rr < 0 || rr >= h || cc < 0 || cc >= w) continue;
+        out.push([rr * w + cc, !rayBlocked(F, f, i, r, c, q, false)]);
+      }
+      return out;
     }
     bump(x) {
       if (this.laneLast[x] === this.lane) return;
@@ -147,16 +231,34 @@
         this.visited[i] = kd === K_START ? K_FLOW : kd;
         this.visitedCount++;
       }
-      this.sense(i, null);
+      if (this.F.cross) {
+        this.sense(i, null);
+        if (r > 0) this.sense(i - w, paint);
+        if (r < h - 1) this.sense(i + w, paint);
+        if (c > 0) this.sense(i - 1, paint);
+        if (c < w - 1) this.sense(i + 1, paint);
+      } else {
+        this.senseFrom(i, r, c, paint);
+        this.crossSee(i);
+        if (r > 0) this.crossSee(i - w);
+        if (r < h - 1) this.crossSee(i + w);
+        if (c > 0) this.crossSee(i - 1);
+        if (c < w - 1) this.crossSee(i + 1);
+      }
       if (paint) paint(i);
-      if (r > 0) this.sense(i - w, paint);
-      if (r < h - 1) this.sense(i + w, paint);
-      if (c > 0) this.sense(i - 1, paint);
-      if (c < w - 1) this.sense(i + 1, paint);
-      if (j > 0) {  // turns and lanes exactly as gridcover.metrics counts them
-        const d = i - path[j - 1];
-        if (j > 1 && d !== this.prevD) this.turns++;
-        const horiz = w > 1 && (d === 1 || d === -1);
+      if (j > 0) {  // turns, length and lanes exactly as gridcover.metrics counts them
+        const a = path[j - 1], d = i - a, ar = (a / w) | 0, ac = a - ar * w;
+        const sr = r - ar, sc = c - ac;
+        if (this.motion === 8) {  // the heading change in 45-degree units
+          const head = heading8(sr, sc);
+          if (head >= 0) {
+            if (this.prevHead >= 0) { const t = Math.abs(head - this.prevHead); this.turns += t > 4 ? 8 - t : t; }
+            this.prevHead = head;
+          }
+        } else if (j > 1 && d !== this.prevD) this.turns++;
+        this.length += sr === 0 || sc === 0 ? Math.abs(sr + sc) : Math.hypot(sr, sc);
+        // a step along the row (a diagonal step is not: it ends a lane)
+        const horiz = sr === 0 && (sc === 1 || sc === -1);
         if (horiz) {
           if (!(this.prevHoriz && d === this.prevD)) {
             this.lane++;
@@ -229,10 +331,11 @@
       this.pb = new Playback(this.f, run);
       this.title.textContent = label;
       const p = run.meta.params, ps = Object.keys(p).map((k) => `${k}=${p[k]}`).join(", ");
-      this.sub.textContent = `${this.f.name} · ${this.f.h}×${this.f.w}` + (ps ? ` · ${ps}` : "");
+      const motion = run.meta.motion || run.motion || 4;
+      this.sub.textContent = `${this.f.name} · ${this.f.h}×${this.f.w} · sensor ${run.meta.sensor || "cross"} · motion ${motion}` + (ps ? ` · ${ps}` : "");
       this.metrics.innerHTML = "";
       this.m = {};
-      for (const [key, name] of [["step", "Step"], ["moves", "Moves"], ["coverage", "Sensing coverage"], ["vcov", "Visit coverage"],
+      for (const [key, name] of [["step", "Step"], ["moves", "Moves"], ["length", "Length"], ["coverage", "Sensing coverage"], ["vcov", "Visit coverage"],
         ["sensed", "Sensed"], ["visited", "Visited"], ["revisits", "Revisits"], ["rr", "Redundancy Rr"],
         ["turns", "Turns"], ["found", "Obstacles found"], ["unsensed", "Not scanned"], ["status", "Status"]]) {
         this.m[key] = this.addMetric(name, "");
@@ -280,13 +383,16 @@
       const atEnd = k === run.n - 1;
       m.step.textContent = `${fmtInt(k)} / ${fmtInt(run.n - 1)}`;
       m.moves.textContent = fmtInt(k);
+      const len = pb.length;  // a diagonal step is sqrt 2 long
+      m.length.textContent = Math.abs(len - Math.round(len)) < 1e-9 ? fmtInt(Math.round(len)) : len.toFixed(2);
       m.coverage.textContent = pct(M.sensable ? Math.min(1, pb.sensedInside / M.sensable) : 1);
       const comp = M.visit_coverage ? M.visited / M.visit_coverage : 0;  // the start's component
       m.vcov.textContent = pct(comp ? Math.min(1, pb.visitedCount / comp) : 1);
       m.sensed.textContent = `${fmtInt(pb.sensedInside)} / ${fmtInt(M.sensable)}`;
       m.visited.textContent = fmtInt(pb.visitedCount);
       m.revisits.textContent = fmtInt(k + 1 - pb.visitedCount);
-      m.rr.textContent = pct(pb.sensedInside ? pb.redundant / pb.sensedInside : 0);
+      const crossSensed = pb.F.cross ? pb.sensedInside : pb.crossInside;
+      m.rr.textContent = pct(crossSensed ? pb.redundant / crossSensed : 0);
       m.turns.textContent = fmtInt(pb.turns);
       m.found.textContent = fmtInt(pb.found);
       // obstacle cells inside walls could never be sensed: they are not "not scanned"
@@ -414,7 +520,9 @@
             if (!kset.includes(kinds[j])) continue;
             const a = path[j - 1], b = path[j];
             const ax = cx(a), ay = cy(a), bx = cx(b), by = cy(b);
-            const sh = heads ? cs * 0.2 : 0, dx = Math.sign(bx - ax), dy = Math.sign(by - ay);
+            // the unit direction: a diagonal step (motion 8) is drawn corner to corner
+            const len = Math.hypot(bx - ax, by - ay) || 1, dx = (bx - ax) / len, dy = (by - ay) / len;
+            const sh = heads ? cs * 0.2 : 0;
             ctx.moveTo(ax + dx * cs * 0.12, ay + dy * cs * 0.12); ctx.lineTo(bx - dx * sh, by - dy * sh);
             if (heads) tips.push([bx - dx * sh * 0.5, by - dy * sh * 0.5, dx, dy]);
           }
@@ -432,6 +540,8 @@
           }
         }
       }
+      // the sensor's footprint around the agent: outlined, the cells in sight shaded
+      if (S.showFootprint && cs >= 1.5) this.drawFootprint(ctx, L, path[k]);
       // blocked cells at the end
       if (k === run.n - 1 && run.blocked.length && run.blocked.length <= 20000) {
         ctx.strokeStyle = INK.blocked; ctx.lineWidth = Math.max(2, cs * 0.08);
@@ -455,6 +565,43 @@
       ctx.beginPath(); ctx.arc(cx(ai), cy(ai), rad, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
     }
   }
+
+  // the footprint of the run's sensor at cell i: every offset in bounds outlined (the edges
+  // between a footprint cell and a cell outside it), the cells sensed from here shaded (with
+  // line of sight, the ones no obstacle hides: what the run's knowledge shows from i)
+  Pane.prototype.drawFootprint = function (ctx, L, i) {
+    const pb = this.pb, F = pb.F, f = this.f, w = f.w, cs = L.cs;
+    const r0 = (i / w) | 0, c0 = i - r0 * w;
+    const cells = pb.footprintAt(i);
+    const ds = this.root.dataset;  // what is drawn, for the tests and for the curious
+    ds.footprint = F.name; ds.footprintCells = cells.length;
+    ds.footprintSeen = cells.reduce((n, x) => n + (x[1] ? 1 : 0), 0);
+    ctx.fillStyle = INK.fpShade;
+    ctx.beginPath();
+    for (const [j, seen] of cells) if (seen) ctx.rect(L.x0 + (j % w) * cs, L.y0 + ((j / w) | 0) * cs, cs, cs);
+    ctx.fill();
+    if (F.los && cs >= 6) {  // the cells an obstacle hides: hatched
+      ctx.strokeStyle = INK.fpHidden; ctx.lineWidth = Math.max(1, cs * 0.04);
+      ctx.beginPath();
+      for (const [j, seen] of cells) {
+        if (seen) continue;
+        const x = L.x0 + (j % w) * cs, y = L.y0 + ((j / w) | 0) * cs;
+        ctx.moveTo(x + cs * 0.2, y + cs * 0.8); ctx.lineTo(x + cs * 0.8, y + cs * 0.2);
+      }
+      ctx.stroke();
+    }
+    ctx.strokeStyle = INK.agent; ctx.lineWidth = Math.max(1.5, Math.min(3, cs * 0.07));
+    ctx.beginPath();
+    for (const [j] of cells) {
+      const r = (j / w) | 0, c = j - r * w, dr = r - r0, dc = c - c0;
+      const x = L.x0 + c * cs, y = L.y0 + r * cs;
+      if (!F.inFp.has(dr - 1 + "," + dc) || r === 0) { ctx.moveTo(x, y); ctx.lineTo(x + cs, y); }
+      if (!F.inFp.has(dr + 1 + "," + dc) || r === f.h - 1) { ctx.moveTo(x, y + cs); ctx.lineTo(x + cs, y + cs); }
+      if (!F.inFp.has(dr + "," + (dc - 1)) || c === 0) { ctx.moveTo(x, y); ctx.lineTo(x, y + cs); }
+      if (!F.inFp.has(dr + "," + (dc + 1)) || c === w - 1) { ctx.moveTo(x + cs, y); ctx.lineTo(x + cs, y + cs); }
+    }
+    ctx.stroke();
+  };
 
   // ---------------------------------------------------------------- pointer: paint, pan, zoom
   function attachPointer(pane) {
@@ -644,6 +791,81 @@
     }
     return out;
   }
+  // ---- the sensor and motion pickers: only what the planner declares (its sensors, motions)
+  const SENSOR_KINDS = ["cross", "square", "disc"];
+  const R_MAX = 10;
+  function parseSensorSpec(text) {  // "disc:3:los" -> {kind, radius, los}; null if unreadable
+    const m = /^(cross|square|disc)(?::([^:]+))?(:los)?$/.exec(String(text || "").trim().toLowerCase());
+    if (!m || m[2] === "los") return null;
+    const out = { kind: m[1], los: !!m[3] };
+    if (m[2] !== undefined) out.radius = Number(m[2]);
+    else if (m[1] === "square") out.radius = 1;
+    return out;
+  }
+  function sensorSpec(v) {  // as gridcover.sensors.parse_sensor reads it
+    let base = v.kind;
+    if (v.kind !== "cross" && !(v.kind === "square" && v.radius === 1)) base += ":" + (Number.isFinite(v.radius) ? v.radius : "?");
+    return base + (v.los ? ":los" : "");
+  }
+  function readRobot(prefix) {
+    const kind = $(`${prefix}-sensor`).value, rv = $(`${prefix}-radius`).value.trim();
+    const radius = rv === "" ? NaN : Number(rv);
+    return { kind, radius, los: $(`${prefix}-los`).checked, motion: parseInt($(`${prefix}-motion`).value, 10) };
+  }
+  function showSpec(prefix) {
+    const v = readRobot(prefix);
+    $(`${prefix}-radius`).disabled = v.kind === "cross";
+    $(`${prefix}-spec`).textContent = sensorSpec(v);
+  }
+  function buildRobot(container, planner, prefix, values) {
+    const spec = S.meta.planners.find((p) => p.name === planner);
+    if (!spec) return;
+    const old = $(`${prefix}-sensor`) ? readRobot(prefix) : null;
+    const v = Object.assign({ kind: "cross", radius: 2, los: false, motion: 4 }, old || {}, values || {});
+    const kinds = SENSOR_KINDS.filter((k) => (spec.sensors || ["cross"]).includes(k));
+    const motions = (spec.motions || [4]).filter((m) => m === 4 || m === 8);
+    if (!kinds.includes(v.kind)) v.kind = kinds[0] || "cross";
+    if (!motions.includes(v.motion)) v.motion = motions.includes(4) ? 4 : motions[0];
+    container.innerHTML = "";
+    const row1 = document.createElement("div"); row1.className = "field-row two";
+    const lk = document.createElement("label"); lk.textContent = "Sensor";
+    const sel = document.createElement("select"); sel.id = `${prefix}-sensor`;
+    for (const k of kinds) { const o = document.createElement("option"); o.value = k; o.textContent = k; sel.append(o); }
+    sel.value = v.kind; lk.append(sel);
+    const lr = document.createElement("label"); lr.textContent = "Radius R";
+    const rad = document.createElement("input"); rad.type = "number"; rad.id = `${prefix}-radius`;
+    rad.min = 1; rad.max = R_MAX; rad.step = 1;
+    rad.value = Number.isFinite(v.radius) ? String(v.radius) : "";
+    rad.title = "square:R senses every cell within R rows and columns; disc:R every cell whose centre is within R";
+    lr.append(rad);
+    row1.append(lk, lr);
+    const row2 = document.createElement("div"); row2.className = "field-row two";
+    const ll = document.createElement("label"); ll.className = "check";
+    const los = document.createElement("input"); los.type = "checkbox"; los.id = `${prefix}-los`; los.checked = !!v.los;
+    ll.append(los, document.createTextNode(" line of sight"));
+    ll.title = "a cell is sensed only if no obstacle lies between the centres (a lidar); without it the sensor sees through obstacles";
+    const lm = document.createElement("label"); lm.textContent = "Motion";
+    const mot = document.createElement("select"); mot.id = `${prefix}-motion`;
+    for (const m of motions) {
+      const o = document.createElement("option"); o.value = String(m);
+      o.textContent = m === 8 ? "8 (diagonal)" : "4 (cardinal)"; mot.append(o);
+    }
+    mot.value = String(v.motion); mot.disabled = motions.length < 2;
+    mot.title = motions.length < 2 ? `${planner} moves in ${motions[0]} directions only` : "8: a step may go to a diagonal neighbour when both cells beside it are known free";
+    lm.append(mot);
+    row2.append(ll, lm);
+    const hint = document.createElement("div"); hint.className = "ph";
+    const code = document.createElement("code"); code.id = `${prefix}-spec`;
+    hint.append(document.createTextNode("sensor "), code, document.createTextNode(` · ${planner} supports ${kinds.join(", ")}`));
+    container.append(row1, row2, hint);
+    for (const el of [sel, rad, los, mot]) { el.addEventListener("input", () => showSpec(prefix)); el.addEventListener("change", () => showSpec(prefix)); }
+    showSpec(prefix);
+  }
+  function robotRequest(prefix) {
+    const v = readRobot(prefix);
+    return { sensor: sensorSpec(v), motion: v.motion };
+  }
+
   function fillPlannerSelect(sel, chosen) {
     sel.innerHTML = "";
     for (const p of S.meta.planners) {
@@ -659,17 +881,18 @@
   }
 
   // ---------------------------------------------------------------- runs
-  function runRequest(planner, params) {
+  function runRequest(planner, params, robot) {
     const f = S.field, body = { field: { name: f.name, height: f.h, width: f.w, cells: bytesToB64(f.cells), start: f.start }, planner, params };
+    if (robot) { body.sensor = robot.sensor; if (robot.motion !== 4) body.motion = robot.motion; }
     const b = $("budget").value.trim();
     if (b) body.budget = parseInt(b, 10);
     return body;
   }
-  async function fetchRun(planner, params) {
-    const j = await (await api("/api/run", runRequest(planner, params))).json();
+  async function fetchRun(planner, params, robot) {
+    const j = await (await api("/api/run", runRequest(planner, params, robot))).json();
     const path = b64ToI32(j.path);
-    return { meta: j.meta, path, n: path.length, kinds: b64ToBytes(j.kinds), obstacles: b64ToI32(j.obstacles_found),
-      unsensed: b64ToI32(j.unsensed), blocked: b64ToI32(j.blocked), planner, params };
+    return { meta: j.meta, footprint: j.footprint, path, n: path.length, kinds: b64ToBytes(j.kinds), obstacles: b64ToI32(j.obstacles_found),
+      unsensed: b64ToI32(j.unsensed), blocked: b64ToI32(j.blocked), planner, params, motion: robot ? robot.motion : 4 };
   }
   function clearRuns(silent) {
     stop();
@@ -692,14 +915,14 @@
     showSpeed();
   }
   async function doRun(compare) {
-    const pa = $("planner").value, paramsA = readParams($("params"), pa);
-    const pbn = $("plannerB").value, paramsB = readParams($("paramsB"), pbn);
+    const pa = $("planner").value, paramsA = readParams($("params"), pa), robotA = robotRequest("pA");
+    const pbn = $("plannerB").value, paramsB = readParams($("paramsB"), pbn), robotB = robotRequest("pB");
     const buttons = [$("run"), $("compare")];
     buttons.forEach((b) => (b.disabled = true));
     status(compare ? `running ${pa} and ${pbn}…` : `running ${pa}…`, "busy");
     try {
       const version = S.fieldVersion;
-      const runs = await Promise.all(compare ? [fetchRun(pa, paramsA), fetchRun(pbn, paramsB)] : [fetchRun(pa, paramsA)]);
+      const runs = await Promise.all(compare ? [fetchRun(pa, paramsA, robotA), fetchRun(pbn, paramsB, robotB)] : [fetchRun(pa, paramsA, robotA)]);
       if (version !== S.fieldVersion) return;  // the field changed meanwhile
       stop();
       setCompare(compare);
@@ -786,7 +1009,7 @@
     try {
       const pa = $("planner").value;
       status(`writing the ${pa} result…`, "busy");
-      const res = await api("/api/result", runRequest(pa, readParams($("params"), pa)));
+      const res = await api("/api/result", runRequest(pa, readParams($("params"), pa), robotRequest("pA")));
       download(await res.blob(), `gridcover-${pa}.json`);
       status(`saved gridcover-${pa}.json (gridcover.result/1)`);
     } catch (e) { status("error: " + e.message, "error"); }
@@ -807,7 +1030,13 @@
     q.set("start", f.start.join(","));
     const pa = $("planner").value;
     q.set("p", pa); q.set("pp", JSON.stringify(readParams($("params"), pa)));
-    if (S.compare) { const pbn = $("plannerB").value; q.set("b", pbn); q.set("pb", JSON.stringify(readParams($("paramsB"), pbn))); }
+    const ra = robotRequest("pA");
+    q.set("s", ra.sensor); q.set("m", String(ra.motion));
+    if (S.compare) {
+      const pbn = $("plannerB").value, rb = robotRequest("pB");
+      q.set("b", pbn); q.set("pb", JSON.stringify(readParams($("paramsB"), pbn)));
+      q.set("sb", rb.sensor); q.set("mb", String(rb.motion));
+    }
     const bud = $("budget").value.trim();
     if (bud) q.set("budget", bud);
     if (hasRun()) q.set("run", "1");
@@ -817,6 +1046,16 @@
     $("permalinkOut").select();
     try { await navigator.clipboard.writeText(url); status("permalink copied (" + fmtInt(url.length) + " characters)"); }
     catch (e) { status("permalink made: copy it from the Export box"); }
+  }
+  function robotFromQuery(container, planner, prefix, sensor, motion) {
+    const v = sensor ? parseSensorSpec(sensor) : {};
+    if (v === null) throw new Error(`the permalink's sensor ${JSON.stringify(sensor)} is not a sensor spec`);
+    if (motion) v.motion = parseInt(motion, 10);
+    buildRobot(container, planner, prefix, v);
+    const got = robotRequest(prefix);
+    if (sensor && got.sensor !== sensorSpec(Object.assign({ radius: 1 }, v)) || (motion && got.motion !== v.motion)) {
+      throw new Error(`${planner} does not run with sensor ${sensor}, motion ${motion || 4}: showing ${got.sensor}, motion ${got.motion}`);
+    }
   }
   async function fromPermalink(hash) {
     const q = new URLSearchParams(hash.replace(/^#/, ""));
@@ -840,10 +1079,12 @@
       $("planner").value = pa; showSummary();
       buildParams($("params"), pa, "pA", JSON.parse(q.get("pp") || "{}"));
     }
+    robotFromQuery($("robot"), $("planner").value, "pA", q.get("s"), q.get("m"));
     const pbn = q.get("b");
     if (pbn && S.meta.planners.some((p) => p.name === pbn)) {
       $("plannerB").value = pbn;
       buildParams($("paramsB"), pbn, "pB", JSON.parse(q.get("pb") || "{}"));
+      robotFromQuery($("robotB"), pbn, "pB", q.get("sb"), q.get("mb"));
     }
     if (q.get("budget")) $("budget").value = q.get("budget");
     if (q.get("run") === "1") await doRun(!!pbn);
@@ -869,12 +1110,14 @@
     fillPlannerSelect($("plannerB"), names.find((n) => n !== $("planner").value) || names[0]);
     buildParams($("params"), $("planner").value, "pA");
     buildParams($("paramsB"), $("plannerB").value, "pB");
+    buildRobot($("robot"), $("planner").value, "pA");
+    buildRobot($("robotB"), $("plannerB").value, "pB");
     showSummary();
     $("rows").max = S.meta.limits.max_cells; $("cols").max = S.meta.limits.max_cells;
 
     sc.addEventListener("change", guard(async () => { if (sc.value) await loadScenario(sc.value); }));
-    $("planner").addEventListener("change", () => { buildParams($("params"), $("planner").value, "pA"); showSummary(); });
-    $("plannerB").addEventListener("change", () => buildParams($("paramsB"), $("plannerB").value, "pB"));
+    $("planner").addEventListener("change", () => { buildParams($("params"), $("planner").value, "pA"); buildRobot($("robot"), $("planner").value, "pA"); showSummary(); });
+    $("plannerB").addEventListener("change", () => { buildParams($("paramsB"), $("plannerB").value, "pB"); buildRobot($("robotB"), $("plannerB").value, "pB"); });
     $("run").addEventListener("click", () => doRun(false));
     $("compare").addEventListener("click", () => doRun(true));
     $("resize").addEventListener("click", guard(() => { const [h, w] = sizeFromInputs(); setField(emptyField(h, w, S.field)); status(`resized to ${h}×${w}`); }));
@@ -885,6 +1128,7 @@
     }));
     $("upload").addEventListener("change", guard(async (e) => { const files = e.target.files; if (files.length) await upload(files); e.target.value = ""; }));
     for (const r of document.querySelectorAll("input[name=tool]")) r.addEventListener("change", () => { S.tool = r.value; });
+    $("showFootprint").addEventListener("change", (e) => { S.showFootprint = e.target.checked; drawAll(); });
     $("showTruth").addEventListener("change", (e) => {
       S.showTruth = e.target.checked;
       for (const p of S.panes) if (p.pb) { p.repaintAll(); p.draw(); }
