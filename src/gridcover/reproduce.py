@@ -1,8 +1,9 @@
 """``gridcover reproduce``: the paper's claims beside what gridcover measures.
 
 Writes a Markdown report (the repository's copy is ``docs/paper-reproduction.md``).
-Everything in it is computed when it is run: the scenarios, and every registered planner on
-seeded generated fields. Every paper it names is cited from the registry
+Everything in it is computed when it is run: the scenarios, every registered planner on
+seeded generated fields, and the paper's predicted saving from the ordinal cells (TRACC and
+TRACC+ with the cross and the square sensor, 4- and 8-moves; :func:`ordinal_runs`). Every paper it names is cited from the registry
 (:attr:`~gridcover.planners.PlannerSpec.citation`), so a citation is written in one place.
 """
 
@@ -11,14 +12,16 @@ from __future__ import annotations
 import re
 import statistics
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import gridcover
 import gridcover.generate as G
 from gridcover.metrics import sensing_bound
 from gridcover.planners import PLANNERS
 
-__all__ = ["TABLE1", "reproduce", "short_citation"]
+__all__ = ["TABLE1", "OrdinalRun", "ordinal_runs", "reproduce", "short_citation"]
 
 #: The paper's Table 1 (coverage each algorithm is said to reach), mapped to registry names:
 #: ``(algorithm, planner, the paper's claim, which of the planner's citations (its index in
@@ -120,6 +123,259 @@ def _plus_rows() -> list[str]:
     ]
 
 
+#: The bench families of the ordinal-cells table (``gridcover bench gen:KIND``), one seed each
+#: at :data:`ORDINAL_SIZE`; ``pockets`` is left out: its seed-0 start is walled in (1 move).
+ORDINAL_FAMILIES: list[str] = ["open", "random", "rooms", "maze", "tunnels"]
+ORDINAL_SIZE = 64
+ORDINAL_SEED = 0
+#: The planners of the ordinal-cells table: the paper's TRACC and gridcover's TRACC+.
+ORDINAL_PLANNERS: list[str] = ["tracc", "tracc-plus"]
+#: The sensors: the paper's cardinal cross, and the square (the ordinal cells too).
+ORDINAL_SENSORS: list[str] = ["cross", "square"]
+
+
+@dataclass(frozen=True)
+class OrdinalRun:
+    """One run of the ordinal-cells table, as :func:`ordinal_runs` measured and verified it."""
+
+    field: str  #: the scenario's name, or the bench's map id (``gen:KIND:size=HxW:seed=S``)
+    planner: str
+    sensor: str
+    motion: int
+    moves: int
+    length: float | None  #: the metrics' ``length`` where they give one
+    verified: bool  #: ``gridcover.verify(grid, result, require_complete=True).ok``
+    reasons: tuple[str, ...]  #: why not, when not
+
+
+def ordinal_fields() -> list[tuple[str, gridcover.Grid]]:
+    """The table's rows: the paper's scenarios, then one seeded field of each bench family."""
+    out = [(name, gridcover.get_scenario(name).grid()) for name in gridcover.scenario_names()]
+    n, s = ORDINAL_SIZE, ORDINAL_SEED
+    for kind in ORDINAL_FAMILIES:
+        out.append((f"gen:{kind}:size={n}x{n}:seed={s}", G.GENERATORS[kind](n, n, s)))
+    return out
+
+
+def ordinal_motions() -> list[int]:
+    """4, and 8 once the planners take diagonal steps (``PlannerSpec.motions``)."""
+    return [4, 8] if 8 in PLANNERS["tracc"].motions else [4]
+
+
+def ordinal_run(
+    field: str, grid: gridcover.Grid, planner: str, sensor: str, motion: int
+) -> OrdinalRun:
+    """Cover ``grid`` from its start, and verify the run complete."""
+    kw: dict[str, Any] = {"motion": motion} if motion != 4 else {}
+    r = gridcover.cover(grid, planner=planner, sensor=sensor, **kw)
+    v = gridcover.verify(grid, r, require_complete=True)
+    reasons = list(v.reasons)
+    if getattr(r, "motion", 4) != motion:
+        reasons.append(f"the result says motion {r.motion}, not {motion}")
+    if r.status != "complete":
+        reasons.append(f"status {r.status}")
+    length = r.metrics.get("length")
+    return OrdinalRun(
+        field, planner, sensor, motion, int(r.metrics["moves"]),
+        None if length is None else float(length), v.ok and not reasons, tuple(reasons),
+    )  # fmt: skip
+
+
+def ordinal_runs() -> list[OrdinalRun]:
+    """Every run of the ordinal-cells table: fields × planners × motions × sensors."""
+    return [
+        ordinal_run(field, grid, planner, sensor, motion)
+        for field, grid in ordinal_fields()
+        for planner in ORDINAL_PLANNERS
+        if planner in PLANNERS
+        for motion in ordinal_motions()
+        if motion in PLANNERS[planner].motions
+        for sensor in ORDINAL_SENSORS
+    ]
+
+
+def _change(x: float, base: float) -> float:
+    """``x`` against ``base`` in %: negative is a fall."""
+    return 100.0 * (x - base) / base if base else float("nan")
+
+
+def _pct(x: float) -> str:
+    return f"{x:+.1f} %".replace("-", "−")
+
+
+def _ordinal_rows(runs: list[OrdinalRun]) -> list[str]:
+    """The section: a table a planner, then what the numbers say."""
+    motions = sorted({r.motion for r in runs})
+    configs = [(s, m) for m in motions for s in ORDINAL_SENSORS]
+    with_length = any(r.length is not None and r.motion != 4 for r in runs)
+    by = {(r.field, r.planner, r.sensor, r.motion): r for r in runs}
+    fields = list(dict.fromkeys(r.field for r in runs))
+    planners = list(dict.fromkeys(r.planner for r in runs))
+    out = [
+        "## The ordinal cells as neighbours (the paper's future work)",
+        "",
+        'The paper ends: *"we have not considered the ordinal cells as neighbouring cells. '
+        'That will also be considered in the future … to reduce the coverage time further."* '
+        "Here the ordinal (diagonal) cells are neighbours for sensing — the `square` sensor "
+        "senses the 3×3 block around the agent, the `cross` (the paper's) its four cardinal "
+        "neighbours — "
+        + (
+            "and for moving — motion 8 lets a step go to a diagonal neighbour when both cells "
+            "beside it are known free. "
+            if 8 in motions
+            else "(diagonal moves, motion 8, are not in the planners yet: their columns appear "
+            "when `PLANNERS['tracc'].motions` has 8). "
+        )
+        + "Moves of each run from the field's start (C1 on the paper's fields), the change "
+        "against cross/4 in brackets; every run is checked by "
+        "`gridcover.verify(grid, result, require_complete=True)` (*verified*: how many "
+        "passed; a run that did not is marked ✗ and listed below). The paper's fields are "
+        f"`gridcover scenarios`; the others one seed ({ORDINAL_SEED}) of `gridcover bench`'s "
+        f"families at {ORDINAL_SIZE}×{ORDINAL_SIZE}. The `square` senses cells only "
+        "diagonally next to the reachable ones too, so its runs may sense a few more cells.",
+        "",
+    ]
+    falls: dict[tuple[str, str, int], list[float]] = {}
+    failed: list[OrdinalRun] = []
+    for planner in planners:
+        head = ["field", *(f"{s}/{m} moves" for s, m in configs)]
+        if with_length:
+            head += [f"{s}/{m} length" for s, m in configs if m != 4]
+        head.append("verified")
+        out += [
+            f"### `{planner}`" + (" (the paper's algorithm)" if planner == "tracc" else ""),
+            "",
+            "| " + " | ".join(head) + " |",
+            "| --- |" + " ---: |" * (len(head) - 1),
+        ]
+        for field in fields:
+            row = [f"`{field}`"]
+            done = [by[k] for s, m in configs if (k := (field, planner, s, m)) in by]
+            base = by.get((field, planner, "cross", 4))
+            ok_base = base is not None and base.verified
+            lengths = []
+            for s, m in configs:
+                r = by.get((field, planner, s, m))
+                if r is None:
+                    row.append("—")
+                    continue
+                cell = str(r.moves)
+                if not r.verified:
+                    failed.append(r)
+                    cell += " ✗"
+                elif (s, m) != ("cross", 4) and ok_base:
+                    assert base is not None
+                    ch = _change(r.moves, base.moves)
+                    falls.setdefault((planner, s, m), []).append(ch)
+                    cell += f" ({_pct(ch)})"
+                row.append(cell)
+                if r.length is not None and r.verified and ok_base and (s, m) != ("cross", 4):
+                    assert base is not None
+                    ch = _change(r.length, base.moves if base.length is None else base.length)
+                    falls.setdefault((planner, s, -m), []).append(ch)
+                    if m != 4:
+                        lengths.append(f"{r.length:.1f} ({_pct(ch)})")
+                elif m != 4:
+                    length = "—" if r.length is None else f"{r.length:.1f}"
+                    lengths.append(length + ("" if r.verified else " ✗"))
+            if with_length:
+                row += lengths
+            row.append(f"{sum(r.verified for r in done)}/{len(done)}")
+            out.append("| " + " | ".join(row) + " |")
+        out.append("")
+    if failed:
+        out += ["Runs that did not verify complete:", ""]
+        out += [
+            f"- ✗ `{r.planner}` {r.sensor}/{r.motion} on `{r.field}`: "
+            + "; ".join(r.reasons or ("not verified",))
+            for r in failed
+        ]
+        out.append("")
+    n_ok, n = sum(r.verified for r in runs), len(runs)
+    out += [f"{n_ok} of {n} runs verified complete.", ""]
+    return [*out, *_ordinal_text(falls, planners, len(fields)), ""]
+
+
+def _f1(x: float) -> str:
+    """``x`` to one decimal, with no ``-0.0``, and a minus sign."""
+    return f"{round(x, 1) + 0.0:.1f}".replace("-", "−")
+
+
+def _summary(changes: list[float], of: int) -> str:
+    """The median fall of ``changes`` (a fall is a negative change) and its range, and over
+    how many of the ``of`` fields when some did not verify."""
+    falls = [-x for x in changes]
+    over = "" if len(falls) == of else f", {len(falls)} of {of} fields"
+    return f"{_f1(statistics.median(falls))} ({_f1(min(falls))} to {_f1(max(falls))}{over})"
+
+
+#: How the text names each configuration against cross/4.
+_CONFIG_WORDS = {
+    ("square", 4): "sensing the ordinal cells",
+    ("cross", 8): "moving to them",
+    ("square", 8): "both",
+}
+
+
+def _ordinal_text(
+    falls: dict[tuple[str, str, int], list[float]], planners: list[str], n_fields: int
+) -> list[str]:
+    """The lines under the tables, from the numbers: how much the ordinal cells save, and why."""
+    lengths = any(k[2] < 0 for k in falls)
+    head = ["against cross/4"]
+    for planner in planners:
+        head += [f"`{planner}` moves"] + ([f"`{planner}` length"] if lengths else [])
+    rows = []
+    for (s, m), words in _CONFIG_WORDS.items():
+        row = [f"{s}/{m} ({words})"]
+        for planner in planners:
+            keys = [(planner, s, m)] + ([(planner, s, -m)] if lengths else [])
+            row += [_summary(falls[k], n_fields) if k in falls else "—" for k in keys]
+        if any(c != "—" for c in row[1:]):
+            rows.append("| " + " | ".join(row) + " |")
+    out = []
+    if rows:
+        out = [
+            "The fall in % against cross/4: the median over the fields whose runs verified, "
+            "and its range (a negative fall is a rise)"
+            + ("; the length counts a diagonal step √2" if lengths else "")
+            + ".",
+            "",
+            "| " + " | ".join(head) + " |",
+            "| --- |" + " ---: |" * (len(head) - 1),
+            *rows,
+            "",
+        ]
+    t = falls.get(("tracc", "square", 4))
+    p = falls.get(("tracc-plus", "square", 4))
+    why = []
+    if t and p:
+        why.append(
+            "The faithful TRACC walks to every flow cell whatever it has sensed (the paper's "
+            "rule), and with the square (reach 1, as the cross's) its lanes stay on every other "
+            "row, so a wider sensor on its own saves it only what knowing more cells changes: "
+            "detours planned around obstacles seen sooner, and fewer trips of the final sweep "
+            "to cells the cross had not seen "
+            f"(median {_f1(-statistics.median(t))} %). TRACC+ counts what each step would "
+            "sense over the sensor's footprint and does not walk to what the square has "
+            f"already seen diagonally (median {_f1(-statistics.median(p))} %); its lanes stay "
+            "every third row, as the square, like the cross, senses three rows."
+        )
+    d = [
+        f"{_f1(-statistics.median(xs))} % for `{q}`"
+        for q in planners
+        if (xs := falls.get((q, "cross", 8)))
+    ]
+    if d:
+        why.append(
+            f"Diagonal moves alone save a median {' and '.join(d)}: they shorten the planned "
+            "walks (detours, lane changes, the sweep's trips), not the straight lanes."
+        )
+    if why:
+        out.append(" ".join(why))
+    return out
+
+
 def reproduce(out: str | Path, *, command: str | None = None) -> Path:
     """Run the comparison and write the Markdown report to ``out``; returns its path.
 
@@ -167,6 +423,7 @@ def reproduce(out: str | Path, *, command: str | None = None) -> Path:
     ]
     if "tracc-plus" in PLANNERS:
         lines += _plus_rows()
+    lines += _ordinal_rows(ordinal_runs())
     lines += [
         "## Coverage (the paper's Table 1) beside gridcover's measurement",
         "",
