@@ -3,8 +3,9 @@
 Writes a Markdown report (the repository's copy is ``docs/paper-reproduction.md``).
 Everything in it is computed when it is run: the scenarios, every registered planner on
 seeded generated fields, and the paper's predicted saving from the ordinal cells (TRACC and
-TRACC+ with the cross and the square sensor, 4- and 8-moves; :func:`ordinal_runs`). Every paper it names is cited from the registry
-(:attr:`~gridcover.planners.PlannerSpec.citation`), so a citation is written in one place.
+TRACC+ with the cross and the square sensor, 4- and 8-moves; :func:`ordinal_runs`). Every
+paper it names is cited from the registry (:attr:`~gridcover.planners.PlannerSpec.citation`),
+so a citation is written in one place.
 """
 
 from __future__ import annotations
