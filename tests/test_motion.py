@@ -246,3 +246,26 @@ def test_bench_sweeps_sensors_and_motions_where_planners_support_them(capsys, tm
     code, _text, err = cli(capsys, "bench", "gen:open:size=8", "--planners", "bsa",
                           "--motion", "8", "--out", str(tmp_path / "b"))  # fmt: skip
     assert code == 2 and "no planner of the bench runs with motion 8" in err
+
+
+def test_warmup_with_a_sensor_runs_the_footprint_variant(capsys, monkeypatch):
+    """`gridcover warmup --sensor SPEC` runs each planner with the cross and with SPEC (the
+    footprint variant is another compiled signature, which the cross's run does not load)."""
+    import gridcover.api as api
+
+    calls: list[tuple[str, object]] = []
+    real = api.cover
+
+    def spy(grid, *a, **kw):
+        calls.append((kw.get("planner"), kw.get("sensor")))
+        return real(grid, *a, **kw)
+
+    monkeypatch.setattr(api, "cover", spy)
+    code, text, err = cli(capsys, "warmup", "--planners", "tracc-plus", "--sensor", "square")
+    assert code == 0 and "tracc-plus" in text, err
+    assert calls == [("tracc-plus", None), ("tracc-plus", "square")]
+    calls.clear()
+    code, text, err = cli(capsys, "warmup", "--planners", "tracc")
+    assert code == 0 and calls == [("tracc", None)]
+    code, _text, err = cli(capsys, "warmup", "--planners", "tracc", "--sensor", "ring:2")
+    assert code == 2 and "expected cross" in err

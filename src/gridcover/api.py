@@ -180,10 +180,14 @@ def _check_reachable(ok: Any, s: Cell, e: Cell) -> None:
 def warmup(
     planners: list[str] | None = None,
     progress: Progress | None = None,
+    *,
+    sensor: str | None = None,
 ) -> dict[str, float]:
     """Compile (or load from numba's disk cache) every kernel a run of each of ``planners``
     uses — the planner's, the metrics', the result's JSON writer — so later runs time the
-    planning, not the compiler. ``None`` means every registered planner.
+    planning, not the compiler. ``None`` means every registered planner. With a ``sensor``
+    other than the cross, also the kernels' variant for sensors with a footprint (one
+    variant serves them all: :func:`gridcover.sensors.sense`) and its metrics.
 
     Returns the seconds each planner took here (about 0.1 s once cached; 5-15 s the first
     time on a machine). ``progress(phase, done, total)`` is called before each planner.
@@ -194,6 +198,7 @@ def warmup(
     import numpy as np
 
     from gridcover.planners.registry import planner_names
+    from gridcover.sensors import parse_sensor
 
     names = planner_names() if planners is None else list(planners)
     field = np.zeros((3, 3), np.uint8)
@@ -204,6 +209,8 @@ def warmup(
         t0 = time.perf_counter()
         r = cover(field, start=(0, 0), planner=name)
         r.write_json(io.StringIO())
+        if sensor is not None and parse_sensor(sensor).kind != "cross":
+            cover(field, start=(0, 0), planner=name, sensor=sensor)
         took[name] = time.perf_counter() - t0
     if progress is not None:
         progress("compiled", len(names), len(names))

@@ -225,23 +225,24 @@ def _say_compiling() -> None:
     click.echo(COMPILE_NOTICE, err=True)
 
 
-def _warm_first(planner: str, quiet: bool) -> None:
-    """Compile ``planner`` before the run, and say so on standard error when it is not in
-    numba's disk cache and takes more than :data:`COMPILE_NOTICE_AFTER` seconds (when the
-    cache state cannot be told: 3 s, more than loading a cached planner ever takes). Never
-    says anything on a warm cache, nor when ``quiet``."""
+def _warm_first(planner: str, quiet: bool, sensor: str = "cross") -> None:
+    """Compile ``planner`` (for ``sensor``) before the run, and say so on standard error when
+    it is not in numba's disk cache and takes more than :data:`COMPILE_NOTICE_AFTER` seconds
+    (when the cache state cannot be told — a sensor other than the cross, whose variant
+    shares the cross's cache index — after 3 s, more than loading a cached planner ever
+    takes). Never says anything on a warm cache, nor when ``quiet``."""
     import threading
 
     from gridcover.api import warmup
 
-    cold = _needs_compiling(planner)
+    cold = _needs_compiling(planner) if sensor == "cross" else None
     if quiet or cold is False:
         return  # cover() loads (or compiles) it without a word
     timer = threading.Timer(COMPILE_NOTICE_AFTER if cold else 3.0, _say_compiling)
     timer.daemon = True
     timer.start()
     try:
-        warmup([planner])
+        warmup([planner], sensor=sensor)
     finally:
         timer.cancel()
 
@@ -485,7 +486,7 @@ def run(
     given = _params(params)
     spec.resolve_params(given)  # fail on a bad parameter before the run
     s, e, how = _ends(grid, start, start_xy, end_xy, robot_radius)
-    _warm_first(planner, quiet or json_out == "-")
+    _warm_first(planner, quiet or json_out == "-", sens.name)
     with _progress_bar(grid.size >= PROGRESS_MIN_CELLS and not quiet) as progress:
         result = cover(
             grid,
@@ -757,7 +758,13 @@ def reproduce(ctx: click.Context, out_file: str) -> None:
     show_default=True,
     help="Comma-separated planner names (see `gridcover planners`), or `all`.",
 )
-def warmup(planners: str) -> None:
+@click.option(
+    "--sensor",
+    metavar="SPEC",
+    help="Also compile the variant for sensors other than the cross (any such SPEC: one "
+    "variant serves square, disc and :los alike).",
+)
+def warmup(planners: str, sensor: str | None) -> None:
     """Compile the planners' kernels ahead of their first run (or load them from the cache).
 
     numba compiles a planner the first time it runs after an install or an upgrade (about
@@ -769,18 +776,21 @@ def warmup(planners: str) -> None:
 
     from gridcover.api import warmup as warm_planners
     from gridcover.planners import get_planner
+    from gridcover.sensors import parse_sensor
 
     names = _planner_list(planners)
     if not names:
         raise click.UsageError("--planners: give planner names, or all")
     for name in names:
         get_planner(name)  # an unknown name fails before anything is compiled
+    if sensor is not None:
+        parse_sensor(sensor)
     t0 = time.perf_counter()
     with _progress_bar(True) as bar:
         for k, name in enumerate(names):
             bar("compiling planners", k, len(names))
-            cold = _needs_compiling(name)
-            took = warm_planners([name])[name]
+            cold = _needs_compiling(name) if sensor is None else None
+            took = warm_planners([name], sensor=sensor)[name]
             how = {True: "compiled", False: "from the cache", None: "ready"}[cold]
             click.echo(f"{name:16s} {took:6.1f} s  {how}")
         bar("compiling planners", len(names), len(names))
