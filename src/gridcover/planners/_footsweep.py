@@ -7,7 +7,8 @@ over a wall. :func:`gridcover.sim.drive` runs :data:`KERNEL` after the planner's
 before the way to an end point) whenever the sensor is not the cross: it walks to the
 nearest known-free cell not yet stood on whose footprint holds a cell not sensed yet that
 may be in view (no cell on its ray is known to be an obstacle), by the shortest known-free
-path, and again until there is none. Each trip ends on a cell never stood on before, so the
+path, and again until there is none (a cell's footprint is read about once in the whole
+sweep: :func:`_fill_maybe`). Each trip ends on a cell never stood on before, so the
 sweep ends; every sensable cell is then sensed (``docs/planners.md``). Its moves are
 recorded as :data:`~gridcover.trace.STEP_SWEEP`.
 """
@@ -48,12 +49,15 @@ class SweepState(NamedTuple):
     lab: NDArray[np.int32]
     queue: NDArray[np.int32]
     ctr: NDArray[np.int64]
-    ctl: NDArray[np.int64]  #: [0]: trips made
+    #: 1 for a cell that may still be worth a visit: its footprint held a cell not sensed
+    #: when the sweep began, and :func:`_worth` has not found it worthless since
+    maybe: NDArray[np.uint8]
+    ctl: NDArray[np.int64]  #: [0]: trips made; [1]: 1 once ``maybe`` is filled
 
 
 def _init(h: int, w: int, start: int, params: dict[str, Any]) -> SweepState:
     lab, queue, ctr = new_scratch(h * w)
-    return SweepState(lab, queue, ctr, np.zeros(1, np.int64))
+    return SweepState(lab, queue, ctr, np.zeros(h * w, np.uint8), np.zeros(2, np.int64))
 
 
 @jit_noalloc
@@ -68,6 +72,32 @@ def _worth(ag: Agent, i: int, r: int, c: int) -> bool:
         if (kj == _UNKNOWN or kj == _UNREACHABLE) and not known_hidden(ag, r, c, q):
             return True
     return False
+
+
+@jit_noalloc
+def _fill_maybe(ag: Agent, maybe: NDArray[np.uint8]) -> None:
+    """Mark every cell whose footprint holds a cell not sensed yet: the cells ``u - o`` for
+    each unsensed ``u`` and footprint offset ``o`` (every footprint is symmetric, so these
+    are the cells ``u + o``). A cell worth a visit is marked. And a cell once worthless stays
+    so for the rest of the sweep — sensing only ever turns an unsensed cell into a sensed
+    one, and an unknown cell on a ray into a known obstacle, never the reverse — so
+    :func:`_nearest` asks :func:`_worth` only about marked cells and unmarks those it finds
+    worthless: each cell's footprint is read about once in the whole sweep, not once a trip
+    (1000² random field, tracc-plus, disc:3:los: the sweep 0.30 s before, 0.10 s now)."""
+    h = ag.h
+    w = ag.w
+    know = ag.know
+    k = footprint_size(ag)
+    for u in range(h * w):
+        ku = know[u]
+        if ku != _UNKNOWN and ku != _UNREACHABLE:
+            continue
+        ur = u // w
+        uc = u - ur * w
+        for q in range(k):
+            v = footprint_cell(ag, ur, uc, q)
+            if v >= 0:
+                maybe[v] = 1
 
 
 @jit_noalloc
@@ -90,9 +120,11 @@ def _nearest(ag: Agent, s: SweepState, src: int) -> tuple[int, int]:
         head += 1
         r = i // w
         c = i - r * w
-        if i != src and ag.visited[i] == 0 and _worth(ag, i, r, c):
-            goal = i
-            break
+        if s.maybe[i] != 0 and i != src and ag.visited[i] == 0:
+            if _worth(ag, i, r, c):
+                goal = i
+                break
+            s.maybe[i] = 0
         d = lab[i] - base + 1
         for k in range(4):
             j = neighbour_rc(h, w, i, r, c, k)
@@ -112,6 +144,9 @@ def _nearest(ag: Agent, s: SweepState, src: int) -> tuple[int, int]:
 @jit
 def _resume(truth: NDArray[np.uint8], ag: Agent, s: SweepState) -> tuple[int, SweepState]:
     status = RUN_OK
+    if s.ctl[1] == 0:
+        _fill_maybe(ag, s.maybe)
+        s.ctl[1] = 1
     while True:
         if walking(ag):
             status = walk(ag, truth, s.queue, -1)
