@@ -91,6 +91,7 @@ from gridcover.planners._search.incremental import (
     replan_path,
     seed_from_search,
 )
+from gridcover.planners._search.nearest import nearest_path
 from gridcover.planners._search.point import shortest_path
 from gridcover.planners._search.scratch import mark_unreachable, new_scratch
 from gridcover.sim import (
@@ -326,6 +327,7 @@ def _sweep_nearest(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[
     h = ag.h
     w = ag.w
     st = s.st
+    wide = wide_sensor(ag)
     if st[_INDEXED] == 0:  # the sweep begins: index the frontier
         fr = new_frontier(know, h, w)
         st[_INDEXED] = 1
@@ -338,7 +340,10 @@ def _sweep_nearest(truth: NDArray[np.uint8], ag: Agent, s: TraccState) -> tuple[
             if status != RUN_OK:
                 break
             continue
-        goal, m = nearest(know, h, w, here(ag), fr, s.lab, s.queue, s.ctr)
+        if wide:  # the index follows what the cross senses: a plain search is exact
+            goal, m = nearest_path(know, None, h, w, here(ag), s.lab, s.queue, s.ctr)
+        else:
+            goal, m = nearest(know, h, w, here(ag), fr, s.lab, s.queue, s.ctr)
         if goal < 0:
             st[_PHASE] = 2  # nothing unchecked is reachable any more
             break
