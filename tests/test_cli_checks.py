@@ -143,7 +143,7 @@ def slow_compile(monkeypatch):
         real()
         said.set()
 
-    def compile_(names):
+    def compile_(names, **kw):
         calls.append(list(names))
         said.wait(30)
         return {n: 0.0 for n in names}
