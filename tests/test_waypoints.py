@@ -86,8 +86,9 @@ def test_corners_by_hand():
     assert keep_indices(path[:1], "corners").tolist() == [0]
     with pytest.raises(gridcover.GridcoverError):
         keep_indices(path, "straights")
+    assert expand(np.array([(0, 0), (2, 2), (2, 3)])).tolist() == [[0, 0], [1, 1], [2, 2], [2, 3]]
     with pytest.raises(ValueError):
-        expand(np.array([(0, 0), (1, 1)]))
+        expand(np.array([(0, 0), (1, 2)]))  # neither axis-aligned nor 45°
 
 
 def test_spacing_in_metres_becomes_moves():
@@ -154,6 +155,7 @@ def test_length_and_time_of_a_hand_made_path():
         "unit": "m",
         "moves": 10,
         "quarter_turns": 4,
+        "diagonals": 0,
         "speed": 0.5,
         "turn_time": 1.5,
         "seconds": 8.0,
@@ -466,3 +468,18 @@ def test_a_yaml_too_big_for_one_shell_argument_gets_a_note(capsys, tmp_path):
     corners = ["--waypoints-mode", "corners"]
     code, _, err = cli(capsys, "run", str(m), "--waypoints", str(y), *corners, "-q")
     assert code == 0 and y.stat().st_size < 131072 and "KiB" not in err
+
+
+def test_a_diagonal_route_counts_root_two_and_half_quarter_turns():
+    """Motion 8: a diagonal move is √2 cells long, a 45° heading change half a quarter turn,
+    and corners-mode waypoints through 45° straights expand back to every path cell."""
+    path = np.array([(0, 0), (0, 1), (1, 2), (2, 3), (2, 4), (3, 4)])
+    g = Grid(np.zeros((5, 5), np.uint8), resolution=0.5, origin=(0.0, 0.0, 0.0))
+    r = plan_route(path, g, speed=1.0, turn_time=2.0)
+    assert r.moves == 5 and r.diagonals == 2
+    assert r.length == pytest.approx((3 + 2 * np.sqrt(2)) * 0.5)
+    assert r.quarter_turns == 2  # 45° + 45° + 90°: four half quarter turns
+    assert plan_route(path[:3], g).quarter_turns == 0.5
+    assert "2 of them diagonal" in r.describe()
+    kept = keep_indices(path, "corners")
+    assert expand(path[kept]).tolist() == path.tolist()

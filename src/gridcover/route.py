@@ -82,19 +82,20 @@ def keep_indices(path: NDArray[Any], mode: str = "cells", every: int = 0) -> NDA
 
 def expand(cells: NDArray[Any]) -> NDArray[np.int64]:
     """The cells a polyline through ``cells``' centres passes, in order, when every segment
-    is axis-aligned: the inverse of thinning a path with :func:`keep_indices`. Raises
-    ``ValueError`` on a diagonal segment.
+    is axis-aligned or diagonal (45°, a run of diagonal steps): the inverse of thinning a
+    path with :func:`keep_indices`. Raises ``ValueError`` on any other segment.
 
-    >>> expand(np.array([(0, 0), (0, 3), (2, 3)])).tolist()
-    [[0, 0], [0, 1], [0, 2], [0, 3], [1, 3], [2, 3]]
+    >>> expand(np.array([(0, 0), (0, 3), (2, 3), (0, 5)])).tolist()
+    [[0, 0], [0, 1], [0, 2], [0, 3], [1, 3], [2, 3], [1, 4], [0, 5]]
     """
     c = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
     if len(c) < 2:
         return c.copy()
     d = np.diff(c, axis=0)
-    if np.any((d[:, 0] != 0) & (d[:, 1] != 0)):
-        raise ValueError("a segment is not axis-aligned")
-    n = np.abs(d).sum(axis=1)
+    a = np.abs(d)
+    if np.any((a[:, 0] != 0) & (a[:, 1] != 0) & (a[:, 0] != a[:, 1])):
+        raise ValueError("a segment is neither axis-aligned nor diagonal")
+    n = a.max(axis=1)
     unit = np.sign(d)
     seg = np.repeat(np.arange(len(d)), n)
     k = np.arange(len(seg)) - np.repeat(np.cumsum(n) - n, n) + 1
@@ -111,18 +112,33 @@ def spacing_moves(spacing: float, grid: Grid) -> int:
     return max(1, math.floor(spacing / res + 1e-9))
 
 
-def quarter_turns(path: NDArray[Any]) -> int:
-    """Heading changes between consecutive moves in quarter turns (90° one, U-turn two).
+def quarter_turns(path: NDArray[Any]) -> int | float:
+    """Heading changes between consecutive moves in quarter turns (90° one, U-turn two, a
+    diagonal path's 45° a half): an int when whole.
 
     >>> quarter_turns(np.array([(0, 0), (0, 1), (1, 1), (1, 0), (1, 1)]))
     4
+    >>> quarter_turns(np.array([(0, 0), (0, 1), (1, 2), (2, 2)]))
+    1
     """
     s = _steps(path)
     s = s[np.any(s != 0, axis=1)]
     if len(s) < 2:
         return 0
-    dot = (s[1:] * s[:-1]).sum(axis=1)
-    return int(np.count_nonzero(dot == 0) + 2 * np.count_nonzero(dot < 0))
+    heading = np.round(np.degrees(np.arctan2(s[:, 0], s[:, 1])) / 45).astype(np.int64)
+    change = np.abs((heading[1:] - heading[:-1] + 4) % 8 - 4)  # in 45° units, 0..4
+    units = int(change.sum())
+    return units // 2 if units % 2 == 0 else units / 2
+
+
+def diagonal_moves(path: NDArray[Any]) -> int:
+    """How many moves of ``path`` are diagonal steps (motion 8).
+
+    >>> diagonal_moves(np.array([(0, 0), (1, 1), (1, 2)]))
+    1
+    """
+    s = _steps(path)
+    return int(np.count_nonzero((s[:, 0] != 0) & (s[:, 1] != 0)))
 
 
 @dataclass(frozen=True)
@@ -136,13 +152,14 @@ class Route:
     moves: int
     cell: float
     unit: str
-    quarter_turns: int
+    quarter_turns: int | float
     speed: float | None = None
     turn_time: float = 0.0
+    diagonals: int = 0  #: moves that are diagonal steps (√2 cells long)
 
     @property
     def length(self) -> float:
-        return self.moves * self.cell
+        return (self.moves - self.diagonals + math.sqrt(2) * self.diagonals) * self.cell
 
     @property
     def seconds(self) -> float | None:
@@ -157,6 +174,7 @@ class Route:
             "unit": self.unit,
             "moves": self.moves,
             "quarter_turns": self.quarter_turns,
+            "diagonals": self.diagonals,
             "speed": self.speed,
             "turn_time": self.turn_time,
             "seconds": None if self.seconds is None else round(self.seconds, 3),
@@ -164,9 +182,14 @@ class Route:
 
     def describe(self) -> str:
         """One line for a person: the length, the turns, and the time if there is a speed."""
+        diag = f", {self.diagonals} of them diagonal" if self.diagonals else ""
         if self.unit == "m":
-            text = f"length {self.length:.2f} m ({self.moves} moves of {self.cell:g} m)"
+            text = f"length {self.length:.2f} m ({self.moves} moves of {self.cell:g} m{diag})"
             rate = "m/s"
+        elif self.diagonals:
+            text = f"length {self.length:.2f} cells ({self.moves} moves{diag}; the map has no "
+            text += "resolution)"
+            rate = "cells/s"
         else:
             text = f"length {self.moves} cells ({self.moves} moves; the map has no resolution)"
             rate = "cells/s"
@@ -222,4 +245,5 @@ def plan_route(
         quarter_turns=quarter_turns(path),
         speed=None if speed is None else float(speed),
         turn_time=float(turn_time),
+        diagonals=diagonal_moves(path),
     )

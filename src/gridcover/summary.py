@@ -166,8 +166,11 @@ def run_report(
                 f"interior obstacle cells: {m['interior_obstacles']} (no reachable cell touches "
                 "them, so nobody could sense them; not listed above)"
             )
+    moves = f"moves {m['moves']}, turns {m['turns']}"
+    if getattr(result, "motion", 4) == 8:  # diagonal steps: their length, turns in 45° units
+        moves = f"moves {m['moves']} (length {m['length']:.1f}), turns {m['turns']} × 45°"
     lines.append(
-        f"status: {result.status}; moves {m['moves']}, turns {m['turns']}, visited {m['visited']}, "
+        f"status: {result.status}; {moves}, visited {m['visited']}, "
         f"revisits {m['revisits']}, sensed {m['sensed']}, "
         f"sensing coverage {m['coverage']:.2%}, visit coverage {m['visit_coverage']:.2%}, "
         f"flow redundancy {m['flow_redundancy']:.2%}, {m['seconds'] * 1000:.1f} ms"
