@@ -33,6 +33,7 @@ from gridcover.grid import (
 )
 from gridcover.io import load_map, save_map
 from gridcover.io.text import read_text, write_text
+from gridcover.mission import Mission
 from gridcover.planners import PlannerSpec, get_planner, planner_names
 from gridcover.result import CoverageResult, read_result
 from gridcover.scenarios import get_scenario, scenario_names
@@ -51,6 +52,7 @@ __all__ = [
     "InvalidStartError",
     "MapFormatError",
     "MapTooLargeError",
+    "Mission",
     "PlannerSpec",
     "UnknownPlannerError",
     "UnknownScenarioError",
