@@ -896,5 +896,350 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(130)
 
 
+# -- missions: a robot drives (issue 14) ----------------------------------------------------------
+
+DRIVE_EXIT_EOF = 3  # `drive` and `resume`: the robot closed the input before the mission's end
+
+
+class _Robot:
+    """The robot's side of ``gridcover drive``: JSON lines in and out (docs/mission.md)."""
+
+    def __init__(self, grid: Grid | None) -> None:
+        self.grid = grid if grid is not None and grid.resolution is not None else None
+
+    def send(self, msg: dict[str, Any]) -> None:
+        import json
+
+        sys.stdout.write(json.dumps(msg, separators=(", ", ": ")) + "\n")
+        sys.stdout.flush()
+
+    def xy(self, cells: list[tuple[int, int]]) -> list[list[float]] | None:
+        if self.grid is None or not cells:
+            return None
+        from gridcover.grid import cell_to_world
+
+        return [[round(x, 6), round(y, 6)] for x, y in cell_to_world(cells, self.grid).tolist()]
+
+    def ask(self, msg: dict[str, Any], key: str) -> Any:
+        """Send ``msg`` and read the robot's answer, an object with ``key``; a line that is
+        not one gets an ``error`` message and ``msg`` again. ``None`` at the end of input."""
+        import json
+
+        self.send(msg)
+        while True:
+            line = sys.stdin.readline()
+            if not line:
+                return None
+            if not line.strip():
+                continue
+            try:
+                got = json.loads(line)
+                if not isinstance(got, dict) or key not in got:
+                    raise ValueError(f'expected an object with "{key}"')
+                return got[key]
+            except ValueError as e:
+                self.send({"error": f"{e}; the request again follows"})
+                self.send(msg)
+
+
+def _readings(value: Any) -> dict[tuple[int, int], bool]:
+    if not isinstance(value, list):
+        raise InvalidParameterError('"readings": expected a list of [row, col, obstacle]')
+    out: dict[tuple[int, int], bool] = {}
+    for item in value:
+        if not (isinstance(item, list) and len(item) == 3 and isinstance(item[2], (bool, int))):
+            raise InvalidParameterError(f'"readings": {item!r} is not [row, col, obstacle]')
+        r, c, v = item
+        if not (isinstance(r, int) and isinstance(c, int)) or v not in (0, 1):
+            raise InvalidParameterError(f'"readings": {item!r} is not [row, col, obstacle]')
+        out[(r, c)] = bool(v)
+    return out
+
+
+def _drive_loop(m: Any, robot: _Robot, resumed: bool) -> None:
+    """The protocol of ``gridcover drive`` (docs/mission.md) over a mission ``m``."""
+    from gridcover.errors import InvalidStartError
+
+    robot.send(
+        {
+            "mission": {
+                "shape": list(m.shape),
+                "start": list(m.start),
+                "planner": m.planner,
+                "params": m.params,
+                "sensor": m.sensor,
+                "motion": m.motion,
+                "journal": None if m.journal is None else str(m.journal),
+                "resumed": resumed,
+                "position": list(m.position),
+                "moves": m.moves,
+            }
+        }
+    )
+    while not m.done:
+        need = m.to_sense()
+        while need:
+            msg: dict[str, Any] = {"sense": [list(c) for c in need]}
+            xy = robot.xy(need)
+            if xy is not None:
+                msg["xy"] = xy
+            got = robot.ask(msg, "readings")
+            if got is None:
+                _robot_gone(m)
+            try:
+                m.observe(_readings(got))
+            except InvalidStartError:
+                raise  # the start is an obstacle: no mission
+            except GridcoverError as e:
+                robot.send({"error": str(e)})
+            need = m.missing()
+        nxt = m.next_move()
+        if nxt is None:
+            break
+        msg = {"move": list(nxt)}
+        xy = robot.xy([nxt])
+        if xy is not None:
+            msg["xy"] = xy[0]
+        while True:
+            got = robot.ask(msg, "arrived")
+            if got is None:
+                _robot_gone(m)
+            try:
+                m.arrived(tuple(got) if isinstance(got, list) else got)
+                break
+            except GridcoverError as e:
+                robot.send({"error": str(e)})
+    r = m.result()
+    robot.send(
+        {
+            "done": {
+                "status": r.status,
+                "moves": r.metrics["moves"],
+                "coverage": r.metrics["coverage"],
+                "obstacles_found": int(r.obstacles_found.shape[0]),
+                "unsensed": int(r.unsensed.shape[0]),
+            }
+        }
+    )
+
+
+def _robot_gone(m: Any) -> None:
+    where = f"; carry on with: gridcover resume {m.journal}" if m.journal else ""
+    click.echo(f"gridcover: the robot closed the input before the mission's end{where}", err=True)
+    m.close()
+    sys.exit(DRIVE_EXIT_EOF)
+
+
+def _map_masks(grid: Grid, walls: bool) -> dict[str, Any]:
+    from gridcover.grid import OBSTACLE, OUTSIDE
+
+    out = grid.cells == OUTSIDE
+    return {
+        "outside": out if out.any() else None,
+        "walls": (grid.cells == OBSTACLE) if walls else None,
+    }
+
+
+@cli.command(short_help="Drive a robot: a mission over JSON lines on stdin and stdout.")
+@click.argument("map_path", required=False, metavar="[MAP]")
+@click.option("--shape", metavar="H,W", help="The grid's size, when no MAP gives it.")
+@click.option("--start", metavar="R,C|Cn", help="The start cell (default: the map's rule).")
+@click.option("--start-xy", metavar="X,Y", help="The start in the map's world frame.")
+@click.option("--planner", "-p", default="tracc", show_default=True, help="Registry name.")
+@click.option("--param", "params", multiple=True, metavar="NAME=VALUE", help="Planner parameter.")
+@click.option("--sensor", metavar="SPEC", help="cross (default), square, square:R, disc:R[:los].")
+@click.option("--motion", metavar="4|8", help="4 (default) or 8 (diagonal steps too).")
+@click.option("--journal", metavar="FILE.db", help="Record the mission here (a new file).")
+@click.option("--durable", is_flag=True, help="The journal survives a power loss (slower).")
+@click.option(
+    "--walls/--no-walls",
+    default=True,
+    show_default=True,
+    help="Take the MAP's obstacles as known walls (never asked for), or only its frame and "
+    "outside cells.",
+)
+def drive(
+    map_path: str | None,
+    shape: str | None,
+    start: str | None,
+    start_xy: str | None,
+    planner: str,
+    params: tuple[str, ...],
+    sensor: str | None,
+    motion: str | None,
+    journal: str | None,
+    durable: bool,
+    walls: bool,
+) -> None:
+    """Run a coverage mission for a robot over JSON lines (docs/mission.md).
+
+    gridcover writes one JSON object a line on standard output — "sense" (the cells it
+    needs readings of), "move" (the next cell), "done" — and reads the robot's answers on
+    standard input: {"readings": [[row, col, obstacle], ...]}, {"arrived": [row, col]}.
+    With --journal, a mission whose process dies carries on with `gridcover resume`.
+    """
+    from gridcover.mission import Mission
+
+    if (map_path is None) == (shape is None):
+        raise click.UsageError("give a MAP or --shape H,W (not both)")
+    grid: Grid | None = None
+    masks: dict[str, Any] = {}
+    if map_path is not None:
+        grid, _ = _load(map_path, None)
+        if start is not None and start_xy is not None:
+            raise click.UsageError("give --start or --start-xy, not both")
+        s, _, _ = _ends(grid, start, start_xy, None, None)
+        h, w = grid.shape
+        masks = _map_masks(grid, walls)
+    else:
+        try:
+            h, w = (int(v) for v in str(shape).split(","))
+        except ValueError:
+            raise click.BadParameter(f"{shape!r}: expected H,W", param_hint="--shape") from None
+        if start_xy is not None:
+            raise click.UsageError("--start-xy needs a MAP with a world frame")
+        if start is None:
+            raise click.UsageError("--shape needs --start R,C")
+        if h < 1 or w < 1:
+            raise click.BadParameter(f"{shape!r}: both sides must be at least 1")
+        s = parse_cell(start, (h, w))
+    m = Mission(
+        (h, w),
+        s,
+        planner,
+        params=_params(params),
+        journal=journal,
+        sensor=sensor,
+        motion=motion if motion is not None else 4,
+        durable=durable,
+        **masks,
+    )
+    _drive_loop(m, _Robot(grid), resumed=False)
+
+
+@cli.command("resume", short_help="Carry on a journalled `drive` mission, as `drive` does.")
+@click.argument("journal_path", metavar="MISSION.db")
+@click.option("--map", "map_path", metavar="MAP", help="The mission's map: checked, and its frame.")
+@click.option("--no-walls", is_flag=True, help="The mission took only the map's outside cells.")
+@click.option("--planner", "-p", help="Check the journal's planner.")
+@click.option("--param", "params", multiple=True, metavar="NAME=VALUE", help="Check a parameter.")
+@click.option("--sensor", metavar="SPEC", help="Check the journal's sensor.")
+@click.option("--motion", metavar="4|8", help="Check the journal's motion model.")
+@click.option(
+    "--durable/--no-durable", default=None, help="Change the journal's durability (default: kept)."
+)
+def resume_cmd(
+    journal_path: str,
+    map_path: str | None,
+    no_walls: bool,
+    planner: str | None,
+    params: tuple[str, ...],
+    sensor: str | None,
+    motion: str | None,
+    durable: bool | None,
+) -> None:
+    """Resume the mission journalled in MISSION.db and go on with the robot over JSON lines,
+    exactly as `gridcover drive` (docs/mission.md): readings already journalled are not
+    asked for again; a move handed out but not confirmed is handed out again. Options given
+    must agree with the journal (else a one-line error, exit 2, the file untouched)."""
+    from gridcover.mission import Mission
+
+    expect: dict[str, Any] = {}
+    grid: Grid | None = None
+    if map_path is not None:
+        grid, _ = _load(map_path, None)
+        expect["shape"] = grid.shape
+        expect.update(_map_masks(grid, not no_walls))
+    for key, value in (("planner", planner), ("sensor", sensor), ("motion", motion)):
+        if value is not None:
+            expect[key] = value
+    if params:
+        expect["params"] = _params(params)
+    m = Mission.resume(journal_path, durable=durable, **expect)
+    _drive_loop(m, _Robot(grid), resumed=True)
+
+
+@cli.command("record", short_help="The mission record: what was scanned, when, what was found.")
+@click.argument("journal_path", metavar="MISSION.db")
+@click.option("--csv", "csv_out", metavar="FILE.csv", help="Write a row per cell of the area.")
+@click.option("--geojson", "geojson_out", metavar="FILE.geojson", help="Write a point per cell.")
+@click.option("--map", "map_path", metavar="MAP", help="Give the cells in the map's world frame.")
+def record_cmd(
+    journal_path: str, csv_out: str | None, geojson_out: str | None, map_path: str | None
+) -> None:
+    """Write the record of the mission journalled in MISSION.db (which is only read): every
+    cell of the area scanned, with the time it was first read and from where; every obstacle
+    found (the suspected mines) and every wall of the map; every cell not scanned, with the
+    reason. In the map's world frame with --map (cells outside the area are left out).
+    Prints a summary line."""
+    import collections
+    import csv
+    import json
+    from datetime import UTC, datetime
+
+    import numpy as np
+
+    from gridcover.grid import cell_id, cell_to_world
+    from gridcover.mission import record
+
+    _check_inputs(None, None, {"--csv": csv_out, "--geojson": geojson_out})
+    m, rows = record(journal_path)
+    frame = Grid(np.zeros(m.shape, np.uint8)) if map_path is None else _load(map_path, None)[0]
+    if frame.shape != m.shape:
+        raise GridcoverError(
+            f"--map {map_path}: a {frame.height}x{frame.width} map, the mission is "
+            f"{m.shape[0]}x{m.shape[1]}"
+        )
+    xy = cell_to_world([(r.row, r.col) for r in rows], frame) if rows else np.zeros((0, 2))
+    w = m.shape[1]
+
+    def when(t: float | None) -> str:
+        if t is None:
+            return ""
+        return datetime.fromtimestamp(t, UTC).isoformat(timespec="milliseconds")
+
+    table = []
+    for r, (x, y) in zip(rows, xy.tolist(), strict=True):
+        table.append(
+            {
+                "row": r.row,
+                "col": r.col,
+                "id": cell_id((r.row, r.col), w),
+                "x": round(x, 6),
+                "y": round(y, 6),
+                "status": r.status,
+                "source": r.source,
+                "first_read": when(r.first_read),
+                "read_from_row": "" if r.read_from is None else r.read_from[0],
+                "read_from_col": "" if r.read_from is None else r.read_from[1],
+                "reason": r.reason,
+            }
+        )
+    if csv_out:
+        with open(csv_out, "w", newline="", encoding="utf-8") as f:
+            out = csv.DictWriter(f, fieldnames=list(table[0]) if table else ["row", "col"])
+            out.writeheader()
+            out.writerows(table)
+    if geojson_out:
+        features = [
+            {
+                "type": "Feature",
+                "geometry": {"type": "Point", "coordinates": [t["x"], t["y"]]},
+                "properties": {k: v for k, v in t.items() if k not in ("x", "y")},
+            }
+            for t in table
+        ]
+        with open(geojson_out, "w", encoding="utf-8") as f:
+            json.dump({"type": "FeatureCollection", "features": features}, f)
+            f.write("\n")
+    counts = collections.Counter(r.status for r in rows)
+    state = "done" if m.done else "not finished"
+    click.echo(
+        f"{journal_path}: mission {state}, {m.moves:,} moves; {counts['scanned']:,} cells "
+        f"scanned free, {counts['obstacle']:,} obstacles (found or on the map), "
+        f"{counts['unscanned']:,} not scanned"
+    )
+
+
 if __name__ == "__main__":
     main()
