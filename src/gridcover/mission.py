@@ -38,8 +38,9 @@ would — so the path is ``cover()``'s on the map.
 the mission's own map (:meth:`Mission.observed`): observed cells as read, the cells never
 observed counted free — a mission cannot tell an unscanned wall from an unscanned floor, so
 every cell not scanned is listed in ``unsensed`` and ``interior_obstacles`` counts only
-observed ones. Given the ground truth afterwards (``result(grid=...)``), it is exactly the
-result ``cover()`` builds.
+observed ones; for a complete run the other metrics are ``cover()``'s. Given the ground
+truth afterwards (``result(grid=...)``), it is exactly the result ``cover()`` builds (the
+planner's work counters in ``stats`` aside: a search may be redone after a pause).
 
 **The journal.** With ``journal="mission.db"`` every reading, move and arrival is written to
 a SQLite file (:mod:`gridcover.journal`) before the mission acts on it: one transaction a
