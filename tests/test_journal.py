@@ -119,7 +119,7 @@ import sys
 import gridcover.generate as G
 from gridcover import Mission
 
-planner, sensor, path, mode = sys.argv[1:5]
+planner, sensor, path, mode, ghosts = sys.argv[1:6]
 g = G.rooms(40, 40, 7)
 cells = g.cells
 if mode == "new":
@@ -130,22 +130,47 @@ print("ready", flush=True)
 while not m.done:
     m.observe({c: bool(cells[c] == 1) for c in m.to_sense()})
     nxt = m.next_move()
-    if nxt is not None:
+    if nxt is None:
+        break
+    if ghosts == "1" and (nxt[0] * 7 + nxt[1] * 13) % 29 == 0:
+        m.failed(nxt)  # a cell the robot cannot enter
+    else:
         m.arrived(nxt)
 print("done", flush=True)
 """
 
 
+def _ghost_reference(g: gridcover.Grid, planner: str, sensor: str) -> gridcover.CoverageResult:
+    """The uninterrupted run of the victim's robot that cannot enter its ghost cells."""
+    m = Mission(g.shape, g.default_start(), planner, sensor=sensor)
+    while not m.done:
+        m.observe({c: bool(g.cells[c] == OBSTACLE) for c in m.to_sense()})
+        nxt = m.next_move()
+        if nxt is None:
+            break
+        if (nxt[0] * 7 + nxt[1] * 13) % 29 == 0:
+            m.failed(nxt)
+        else:
+            m.arrived(nxt)
+    assert m.result().stats["failed_moves"] > 0
+    return m.result(grid=g)
+
+
 @pytest.mark.parametrize(
-    ("planner", "sensor"), [("tracc", "cross"), ("tracc-plus", "disc:2:los"), ("bsa", "square")]
+    ("planner", "sensor", "ghosts"),
+    [("tracc", "cross", False), ("tracc-plus", "disc:2:los", True), ("bsa", "square", True)],
 )
 def test_a_mission_killed_at_random_points_resumes_to_the_uninterrupted_run(
-    tmp_path, planner, sensor
+    tmp_path, planner, sensor, ghosts
 ):
     """SIGKILL a mission's process at a random moment, resume it in a new process, kill
-    that too, three times; then carry it on here: the path and result are cover()'s."""
+    that too, three times; then carry it on here: the path and result are those of the run
+    never interrupted (cover()'s; with cells the robot cannot enter, the mission's own)."""
     g = G.rooms(40, 40, 7)
-    ref = gridcover.cover(g, g.default_start(), planner, sensor=sensor)
+    if ghosts:
+        ref = _ghost_reference(g, planner, sensor)
+    else:
+        ref = gridcover.cover(g, g.default_start(), planner, sensor=sensor)
     p = tmp_path / "m.db"
     rng = random.Random(f"{planner}-{sensor}")
     env = dict(os.environ, PYTHONHASHSEED="0")
@@ -153,7 +178,7 @@ def test_a_mission_killed_at_random_points_resumes_to_the_uninterrupted_run(
     records = 0
     for mode in ("new", "resume", "resume"):
         proc = subprocess.Popen(
-            [sys.executable, "-c", VICTIM, planner, sensor, str(p), mode],
+            [sys.executable, "-c", VICTIM, planner, sensor, str(p), mode, str(int(ghosts))],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
@@ -169,7 +194,15 @@ def test_a_mission_killed_at_random_points_resumes_to_the_uninterrupted_run(
         assert n >= records  # what was committed stays committed
         records = n
     m = Mission.resume(p)
-    _run(m, g.cells)
+    while not m.done:
+        m.observe({c: bool(g.cells[c] == OBSTACLE) for c in m.to_sense()})
+        nxt = m.next_move()
+        if nxt is None:
+            break
+        if ghosts and (nxt[0] * 7 + nxt[1] * 13) % 29 == 0:
+            m.failed(nxt)
+        else:
+            m.arrived(nxt)
     assert killed >= 1  # at least one kill landed in the middle of the mission
     res = m.result(grid=g)
     assert np.array_equal(res.path, ref.path) and res.status == ref.status

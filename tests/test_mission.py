@@ -151,6 +151,19 @@ def test_the_sensing_never_reads_a_cell_not_observed(planner, sensor, fill, monk
     assert np.array_equal(m.path, ref.path)
 
 
+def test_the_kernel_reads_the_readings_through_the_read_only_view():
+    """For the cross the kernel gets a read-only view of the mission's buffer (numba then
+    compiles the cross's sensing); readings written into the buffer after the view was
+    made are what it senses."""
+    m = Mission((3, 3), (1, 1), "tracc")
+    assert not m._truth.flags.writeable and np.shares_memory(m._truth, m._buf_np)
+    m.observe({c: c == (0, 1) for c in m.to_sense()})
+    m.next_move()
+    assert m._ag.know[[1, 3, 4, 5, 7]].tolist() == [OBSTACLE, 0, 0, 0, 0]
+    wide = Mission((3, 3), (1, 1), "tracc", sensor="square")
+    assert wide._truth.flags.writeable  # the footprint's variant
+
+
 def test_to_sense_lists_the_footprint_cells_not_observed():
     g = Grid(np.zeros((4, 5), np.uint8))
     m = Mission(g.shape, (0, 0), "tracc")
@@ -296,3 +309,74 @@ def test_the_step_costs_little_from_python():
     m = _mission_for(g, "tracc")
     drive(m, g.cells)
     assert int(m._ag.ctl[5]) == m.moves  # the pause count: one pause a move
+
+
+def _ghost_run(m: Mission, cells: np.ndarray, ghosts: set) -> int:
+    """Drive ``m`` with a robot that reads ``cells`` but cannot enter the ``ghosts`` (free
+    to its sensor: a person standing there, a door that jams); how many moves failed."""
+    fails = 0
+    while not m.done:
+        m.observe({c: bool(cells[c] == OBSTACLE) for c in m.to_sense()})
+        nxt = m.next_move()
+        if nxt is None:
+            break
+        if nxt in ghosts:
+            m.failed(nxt)
+            fails += 1
+        else:
+            m.arrived(nxt)
+    return fails
+
+
+def _ghosts(g: Grid, start, k: int, seed: int) -> set:
+    free = np.argwhere(g.cells == 0).tolist()
+    rng = np.random.default_rng(seed)
+    pick = rng.choice(len(free), k, replace=False)
+    return {tuple(free[i]) for i in pick} - {tuple(start)}
+
+
+@pytest.mark.parametrize(
+    ("planner", "sensor", "motion"),
+    [
+        ("tracc", "cross", 4),
+        ("tracc", "disc:2:los", 8),
+        ("tracc-plus", "cross", 8),
+        ("bsa", "cross", 4),
+        ("spiral-stc", "square", 4),
+        ("lssp", "cross", 4),
+    ],
+)
+def test_a_move_the_robot_cannot_make_becomes_an_obstacle_and_the_mission_replans(
+    planner, sensor, motion
+):
+    """failed(cell): the robot stays, the cell is an obstacle from then on, and the
+    mission goes on to cover everything still sensable: on the field with those cells made
+    obstacles the path is legal, senses before it enters, and is complete (the verifier)."""
+    g = G.rooms(20, 22, 6)
+    s = _start(g)
+    ghosts = _ghosts(g, s, 14, 3)
+    m = Mission(g.shape, s, planner, sensor=sensor, motion=motion)
+    fails = _ghost_run(m, g.cells, ghosts)
+    assert fails >= 1 and m.result().stats["failed_moves"] == fails
+    assert not ghosts & {tuple(c) for c in m.path.tolist()}
+    blocked = g.cells.copy()
+    for c in ghosts:
+        blocked[c] = OBSTACLE
+    truth = Grid(blocked)
+    r = m.result(grid=truth)
+    v = gridcover.verify(truth, r, require_complete=True)
+    assert v.ok, str(v)
+
+
+def test_failed_checks_the_move():
+    m = Mission((3, 3), (0, 0), "tracc")
+    with pytest.raises(GridcoverError, match="no move is pending"):
+        m.failed((0, 1))
+    m.observe({c: False for c in m.to_sense()})
+    nxt = m.next_move()
+    with pytest.raises(GridcoverError, match="but the move is to"):
+        m.failed((2, 2))
+    m.failed(nxt)
+    assert m.position == (0, 0) and m.pending is None and m._buf[nxt[0] * 3 + nxt[1]] == OBSTACLE
+    again = m.next_move()
+    assert again is not None and again != nxt

@@ -26,9 +26,10 @@ TEN = DATA / "TenByTen.yaml"  # 10x10, 1 m cells, 20 obstacles, 2 cells outside
 GRIDCOVER = [sys.executable, "-m", "gridcover"]
 
 
-def _robot_lines(m: Mission, cells: np.ndarray) -> list[str]:
-    """What a robot reading ``cells`` answers ``gridcover drive`` for the mission ``m``, in
-    order (the protocol is deterministic): found by running the same mission here."""
+def _robot_lines(m: Mission, cells: np.ndarray, ghosts: frozenset = frozenset()) -> list[str]:
+    """What a robot reading ``cells`` (and unable to enter ``ghosts``) answers
+    ``gridcover drive`` for the mission ``m``, in order (the protocol is deterministic):
+    found by running the same mission here."""
     out = []
     while not m.done:
         need = m.to_sense()
@@ -40,8 +41,12 @@ def _robot_lines(m: Mission, cells: np.ndarray) -> list[str]:
         nxt = m.next_move()
         if nxt is None:
             break
-        out.append(json.dumps({"arrived": list(nxt)}))
-        m.arrived(nxt)
+        if nxt in ghosts:
+            out.append(json.dumps({"failed": list(nxt)}))
+            m.failed(nxt)
+        else:
+            out.append(json.dumps({"arrived": list(nxt)}))
+            m.arrived(nxt)
     return out
 
 
@@ -107,6 +112,38 @@ def test_drive_asks_again_for_readings_left_out(capsys, monkeypatch):
     assert msgs[1] == {"sense": [[0, 0], [0, 1], [1, 0]]}
     assert msgs[2] == {"sense": [[0, 1], [1, 0]]}  # the ones not given
     assert msgs[3] == {"move": [1, 0]}
+
+
+def test_drive_takes_a_failed_move_and_replans(capsys, monkeypatch):
+    g = gridcover.generate.rooms(12, 12, 2)
+    s = g.default_start()
+    ghosts = frozenset({(s[0], s[1] + 1), (s[0] + 1, s[1])} - {s})
+    m = Mission(g.shape, s, "tracc")
+    robot = _robot_lines(m, g.cells, ghosts)
+    assert any('"failed"' in line for line in robot)
+    start = f"{s[0]},{s[1]}"
+    code, msgs, err = _drive(
+        capsys, monkeypatch, robot, "drive", "--shape", "12,12", "--start", start
+    )
+    assert code == 0, err
+    moves = [tuple(x["move"]) for x in msgs if "move" in x]
+    assert ghosts & set(moves)  # asked for, refused by the robot, never asked again
+    assert all(moves.count(c) == 1 for c in ghosts if c in moves)
+    assert msgs[-1]["done"]["moves"] == m.moves == len(moves) - len(ghosts & set(moves))
+
+
+def test_record_tells_a_cell_the_robot_could_not_enter(capsys, tmp_path):
+    g = gridcover.generate.rooms(12, 12, 2)
+    s = g.default_start()
+    ghost = (s[0], s[1] + 1) if g.cells[s[0], s[1] + 1] == 0 else (s[0] + 1, s[1])
+    j = tmp_path / "m.db"
+    m = Mission(g.shape, s, journal=j)
+    _robot_lines(m, g.cells, frozenset({ghost}))
+    assert m.result().stats["failed_moves"] == 1
+    code, _, _ = cli(capsys, "record", str(j), "--csv", str(tmp_path / "r.csv"))
+    rows = csv.DictReader((tmp_path / "r.csv").read_text().splitlines())
+    row = next(r for r in rows if (int(r["row"]), int(r["col"])) == ghost)
+    assert code == 0 and row["status"] == "obstacle" and row["source"] == "failed"
 
 
 def test_a_drive_whose_robot_hangs_up_resumes_to_the_same_run(capsys, monkeypatch, tmp_path):

@@ -920,9 +920,10 @@ class _Robot:
 
         return [[round(x, 6), round(y, 6)] for x, y in cell_to_world(cells, self.grid).tolist()]
 
-    def ask(self, msg: dict[str, Any], key: str) -> Any:
-        """Send ``msg`` and read the robot's answer, an object with ``key``; a line that is
-        not one gets an ``error`` message and ``msg`` again. ``None`` at the end of input."""
+    def ask(self, msg: dict[str, Any], *keys: str) -> tuple[str, Any] | None:
+        """Send ``msg`` and read the robot's answer, an object with one of ``keys``: which,
+        and its value. A line that is not one gets an ``error`` message and ``msg`` again.
+        ``None`` at the end of input."""
         import json
 
         self.send(msg)
@@ -934,9 +935,12 @@ class _Robot:
                 continue
             try:
                 got = json.loads(line)
-                if not isinstance(got, dict) or key not in got:
-                    raise ValueError(f'expected an object with "{key}"')
-                return got[key]
+                key = next((k for k in keys if isinstance(got, dict) and k in got), None)
+                if key is None:
+                    raise ValueError(
+                        "expected an object with " + " or ".join(f'"{k}"' for k in keys)
+                    )
+                return key, got[key]
             except ValueError as e:
                 self.send({"error": f"{e}; the request again follows"})
                 self.send(msg)
@@ -985,9 +989,9 @@ def _drive_loop(m: Any, robot: _Robot, resumed: bool) -> None:
                 msg["xy"] = xy
             got = robot.ask(msg, "readings")
             if got is None:
-                _robot_gone(m)
+                return _robot_gone(m)
             try:
-                m.observe(_readings(got))
+                m.observe(_readings(got[1]))
             except InvalidStartError:
                 raise  # the start is an obstacle: no mission
             except GridcoverError as e:
@@ -1001,11 +1005,16 @@ def _drive_loop(m: Any, robot: _Robot, resumed: bool) -> None:
         if xy is not None:
             msg["xy"] = xy[0]
         while True:
-            got = robot.ask(msg, "arrived")
-            if got is None:
-                _robot_gone(m)
+            answer = robot.ask(msg, "arrived", "failed")
+            if answer is None:
+                return _robot_gone(m)
+            key, cell = answer
+            cell = tuple(cell) if isinstance(cell, list) else cell
             try:
-                m.arrived(tuple(got) if isinstance(got, list) else got)
+                if key == "arrived":
+                    m.arrived(cell)
+                else:
+                    m.failed(cell)
                 break
             except GridcoverError as e:
                 robot.send({"error": str(e)})
@@ -1024,6 +1033,7 @@ def _drive_loop(m: Any, robot: _Robot, resumed: bool) -> None:
 
 
 def _robot_gone(m: Any) -> None:
+    """The robot closed its input: keep the journal, say how to resume, exit 3."""
     where = f"; carry on with: gridcover resume {m.journal}" if m.journal else ""
     click.echo(f"gridcover: the robot closed the input before the mission's end{where}", err=True)
     m.close()
@@ -1075,7 +1085,8 @@ def drive(
 
     gridcover writes one JSON object a line on standard output — "sense" (the cells it
     needs readings of), "move" (the next cell), "done" — and reads the robot's answers on
-    standard input: {"readings": [[row, col, obstacle], ...]}, {"arrived": [row, col]}.
+    standard input: {"readings": [[row, col, obstacle], ...]}, {"arrived": [row, col]} or
+    {"failed": [row, col]} (the robot could not get there: the mission replans).
     With --journal, a mission whose process dies carries on with `gridcover resume`.
     """
     from gridcover.mission import Mission

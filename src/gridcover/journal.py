@@ -7,13 +7,14 @@ with two tables:
   it: a mission is replayed through the planner's compiled kernel, so only the same version
   may carry it on), ``mission`` (the mission's parameters as JSON), ``check`` (the CRC-32 of
   that JSON), ``durable`` and ``created``;
-* ``events(seq, kind, cell, value, at, t, crc)`` — one row per reading, move and arrival, in
-  the order they happened: ``kind`` is :data:`READING` (``value`` 1 for an obstacle, 0 for
-  free), :data:`MOVE` (a move issued), :data:`ARRIVED` (confirmed), :data:`DONE` (``value``
-  the run code); ``cell`` a flat index; ``at`` the robot's cell when it happened; ``t`` the
-  Unix time. ``crc`` chains every row to the one before it (CRC-32 of the row's fields,
-  seeded with the previous row's, the first with the ``check``): a changed, missing or
-  reordered row breaks the chain.
+* ``events(seq, kind, cell, value, at, t, crc)`` — one row per reading, move, arrival and
+  failed move, in the order they happened: ``kind`` is :data:`READING` (``value`` 1 for an
+  obstacle, 0 for free), :data:`MOVE` (a move issued), :data:`ARRIVED` (confirmed),
+  :data:`FAILED` (the robot could not enter it), :data:`DONE` (``value`` the run code);
+  ``cell`` a flat index; ``at`` the robot's cell when it happened; ``t`` the Unix time.
+  ``crc`` chains every row to the one before it (CRC-32 of the row's fields, seeded with
+  the previous row's, the first with the ``check``): a changed, missing or reordered row
+  breaks the chain.
 
 The mission writes each step's rows in **one transaction**, committed before the move is
 handed out (:meth:`Journal.write`), so a process killed at any instant leaves a journal
@@ -46,6 +47,7 @@ from gridcover.errors import GridcoverError
 __all__ = [
     "ARRIVED",
     "DONE",
+    "FAILED",
     "KINDS",
     "MOVE",
     "READING",
@@ -62,8 +64,9 @@ SCHEMA = "gridcover.journal/1"
 READING = 1  #: a reading of ``cell``: ``value`` 1 obstacle, 0 free
 MOVE = 2  #: a move into ``cell`` handed out by ``next_move``
 ARRIVED = 3  #: the robot confirmed it stands on ``cell``
+FAILED = 4  #: the robot could not enter ``cell``, the move handed out
 DONE = 5  #: the mission ended; ``value`` is the run code (``gridcover.trace.RUN_*``)
-KINDS = {READING: "reading", MOVE: "move", ARRIVED: "arrived", DONE: "done"}
+KINDS = {READING: "reading", MOVE: "move", ARRIVED: "arrived", FAILED: "failed", DONE: "done"}
 
 _ROW = struct.Struct("<qqqqqd")
 

@@ -12,7 +12,7 @@ for a wider sensor — but the truth it senses is a buffer of the readings the r
         nxt = m.next_move()                   # a neighbour (row, col), or None when done
         if nxt is not None:
             drive_to(nxt)
-            m.arrived(nxt)
+            m.arrived(nxt)                    # or m.failed(nxt): it could not get there
     result = m.result()                       # a CoverageResult, as cover() returns
 
 **How.** The kernel runs with a pausing agent (:func:`gridcover.sim.new_agent` with
@@ -71,6 +71,7 @@ from gridcover.grid import FREE, OBSTACLE, OUTSIDE, Cell, Grid, as_grid
 from gridcover.journal import (
     ARRIVED,
     DONE,
+    FAILED,
     MOVE,
     READING,
     Contents,
@@ -82,7 +83,7 @@ from gridcover.motion import parse_motion
 from gridcover.planners.registry import get_planner
 from gridcover.result import CoverageResult, build_result
 from gridcover.sensors import parse_sensor, table_layout
-from gridcover.sim import Kernel, begin, grant, grow, new_agent, wanted
+from gridcover.sim import Kernel, begin, grant, grow, new_agent, plan_walk, wanted
 from gridcover.trace import RUN_FULL, RUN_OK, RUN_PAUSE, RawTrace
 
 __all__ = ["Mission", "RecordRow", "record"]
@@ -428,6 +429,8 @@ class Mission:
         )
         self._stats: dict[str, Any] = {}
         self._begun = False
+        self._regrant = True  # False after a failed move: the next advance grants nothing
+        self._failures = 0
         self._phase = _SENSE
         self._start = s0
         self._at = s0  # the cell the robot stands on (confirmed)
@@ -521,21 +524,60 @@ class Mission:
 
     def arrived(self, cell: Cell) -> None:
         """Confirm the robot stands on ``cell``, the move :meth:`next_move` handed out."""
-        if self._phase != _MOVE:
-            raise GridcoverError(f"arrived({tuple(cell)!r}): no move is pending")
-        try:
-            r, c = cell
-            i = int(r) * self._w + int(c)
-        except (TypeError, ValueError):
-            raise InvalidParameterError(f"arrived({cell!r}): not a (row, col) cell") from None
-        if i != self._want:
-            wr, wc = divmod(self._want, self._w)
-            raise GridcoverError(f"arrived at ({r}, {c}), but the move is to ({wr}, {wc})")
+        i = self._pending_move("arrived", cell)
         self._phase = _SENSE
         self._at = i
         self._asked = None
         if self._pending is not None:
             self._pending.append((ARRIVED, i, 0, i, time.time()))
+
+    def failed(self, cell: Cell) -> None:
+        """The robot could not enter ``cell``, the move :meth:`next_move` handed out: it
+        stays where it was, the cell becomes an obstacle (whatever was read there), and
+        the mission replans. The planner's own plan is given up — it cannot take back a
+        cell it knows free — and the footprint sweep finishes the coverage from what is
+        known (the sweep every planner is followed by with a wider sensor,
+        :mod:`gridcover.planners._footsweep`: to the nearest cell not stood on whose
+        footprint holds a cell not sensed yet, by the shortest known free way, until there
+        is none), so every cell still sensable is sensed."""
+        i = self._pending_move("failed", cell)
+        self._buf[i] = OBSTACLE
+        self._seen[i] = 1
+        self._ag.know[i] = OBSTACLE  # the knowledge learns it: no way plans through it
+        self._replan()
+        self._phase = _SENSE
+        self._asked = None
+        if self._pending is not None:
+            self._pending.append((FAILED, i, 0, self._at, time.time()))
+
+    def _pending_move(self, what: str, cell: Cell) -> int:
+        """The flat index of ``cell``, checked to be the move handed out."""
+        if self._phase != _MOVE:
+            raise GridcoverError(f"{what}({tuple(cell)!r}): no move is pending")
+        try:
+            r, c = cell
+            i = int(r) * self._w + int(c)
+        except (TypeError, ValueError):
+            raise InvalidParameterError(f"{what}({cell!r}): not a (row, col) cell") from None
+        if i != self._want:
+            wr, wc = divmod(self._want, self._w)
+            raise GridcoverError(f"{what} ({r}, {c}), but the move is to ({wr}, {wc})")
+        return i
+
+    def _replan(self) -> None:
+        """Give the planner up for the footprint sweep, from where the agent stands."""
+        from gridcover.planners._footsweep import KERNEL as FOOTSWEEP
+
+        self._stats.update(self._kernel.stats(self._state))
+        warm("<footprint sweep>", FOOTSWEEP, {}, self._sens.kind != "cross")
+        plan_walk(self._ag, 0, 0, -1, False)  # no pending walk of the planner's
+        self._kernel = FOOTSWEEP
+        self._state = FOOTSWEEP.init(self._h, self._w, 0, {})
+        self._resume = None
+        self._legs = []
+        self._regrant = False
+        self._failures += 1
+        self._stats["failed_moves"] = self._failures
 
     def missing(self) -> list[Cell]:
         """The cells :meth:`next_move` still needs readings of (empty when it can go on):
@@ -587,7 +629,10 @@ class Mission:
         ag = self._ag
         truth = self._truth
         self._asked = None
-        if self._begun:
+        if not self._regrant:  # after a failed move: no move to grant, a new plan
+            expect = int(ag.ctl[0])
+            self._regrant = True
+        elif self._begun:
             expect = int(ag.ctl[0]) + 1
             grant(ag)
         else:
@@ -800,6 +845,8 @@ class Mission:
                 self.observe({divmod(ev.cell, w): ev.value})
             elif ev.kind == ARRIVED:
                 self.arrived(divmod(ev.cell, w))
+            elif ev.kind == FAILED:
+                self.failed(divmod(ev.cell, w))
             elif ev.kind == MOVE or ev.kind == DONE:
                 if self._phase != _SENSE:
                     raise GridcoverError(f"record {ev.seq}: a move while one is pending")
@@ -828,7 +875,8 @@ class RecordRow:
     #: ``scanned`` (sensed free), ``obstacle`` (sensed, or a wall the map gives) or
     #: ``unscanned``
     status: str
-    #: ``sensor`` (the robot read it), ``map`` (the map gave it) or empty
+    #: ``sensor`` (the robot read it), ``map`` (the map gave it), ``failed`` (an obstacle
+    #: because the robot could not enter it) or empty
     source: str
     first_read: float | None  #: Unix time of the robot's first reading of the cell
     read_from: Cell | None  #: where the robot stood then
@@ -843,9 +891,12 @@ def record(path: str | Path) -> tuple[Mission, list[RecordRow]]:
     :meth:`Mission.resume` raises for a journal it cannot use."""
     m, contents = Mission._load(Path(path), {})
     first: dict[int, tuple[float, int]] = {}
+    failed = set()
     for ev in contents.events:
         if ev.kind == READING and ev.cell not in first:
             first[ev.cell] = (ev.t, ev.at)
+        elif ev.kind == FAILED:
+            failed.add(ev.cell)
     w = m._w
     know = m._ag.know
     s = m._setup
@@ -871,7 +922,12 @@ def record(path: str | Path) -> tuple[Mission, list[RecordRow]]:
         k = int(know[i])
         got = first.get(i)
         when, at = (got[0], divmod(got[1], w)) if got is not None else (None, None)
-        source = "map" if prior[i] else ("sensor" if got is not None else "")
+        if prior[i]:
+            source = "map"
+        elif i in failed:
+            source = "failed"  # an obstacle because the robot could not enter it
+        else:
+            source = "sensor" if got is not None else ""
         if prior[i]:
             status, reason = "obstacle", ""
         elif k < _UNKNOWN:
