@@ -379,3 +379,50 @@ def test_the_journal_writes_one_transaction_a_step(tmp_path):
     c = read(p)
     assert [(e.seq, e.kind, e.cell, e.value) for e in c.events] == [(1, 1, 4, 1), (2, 2, 1, 0)]
     assert c.mission == {"x": 1} and c.version == "v" and not c.durable
+
+
+def test_failed_moves_and_contradictions_replay_from_the_journal(tmp_path):
+    """A robot that misreads and cannot enter obstacles: a snapshot of the journal after
+    any step, resumed with the robot as it was then (which goes on with the move handed
+    out), ends on the uninterrupted run's path (the failed moves and the contradictions
+    are journalled and replayed alike)."""
+    import copy
+
+    from test_mission import _FlakyRobot
+
+    g = G.rooms(14, 16, 4)
+    obstacles = [tuple(c) for c in np.argwhere(g.cells == OBSTACLE).tolist()]
+    misread = set(obstacles[::3])
+    live = tmp_path / "live.db"
+    m = Mission(g.shape, g.default_start(), "tracc-plus", journal=live)
+    robot = _FlakyRobot(g.cells, "cross", misread)
+    snaps = []
+    k = 0
+    while not m.done:
+        m.observe(robot.readings(m.position, m.to_sense()))
+        nxt = m.next_move()
+        if k % 9 == 0:
+            snap = tmp_path / f"s{k}.db"
+            for f in live.parent.glob("live.db*"):
+                if not f.name.endswith("-shm"):
+                    shutil.copy(f, tmp_path / f.name.replace("live.db", snap.name))
+            snaps.append((snap, copy.deepcopy(robot)))
+        if nxt is None:
+            break
+        if g.cells[nxt] == OBSTACLE:
+            m.failed(nxt)
+        else:
+            m.arrived(nxt)
+        k += 1
+    stats = m.result().stats
+    assert stats["failed_moves"] > 0 and stats["contradictions"] > 0
+    for snap, bot in snaps:
+        r = Mission.resume(snap)
+        nxt = r.next_move()  # the move handed out before the snapshot, again: as then
+        if nxt is not None:
+            if g.cells[nxt] == OBSTACLE:
+                r.failed(nxt)
+            else:
+                r.arrived(nxt)
+        bot.run(r)
+        assert np.array_equal(r.path, m.path), snap.name

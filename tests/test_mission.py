@@ -246,16 +246,25 @@ def test_a_one_cell_mission_ends_at_its_first_move():
     assert m.next_move() is None
 
 
-def test_an_obstacle_read_after_free_wins_until_the_planner_has_sensed_it():
+def test_an_obstacle_read_after_free_wins():
     m = Mission((4, 4), (0, 0), "tracc")
     m.observe({(3, 3): False})
-    m.observe({(3, 3): True})  # not sensed yet: the obstacle wins
+    m.observe({(3, 3): True})  # not sensed yet: the obstacle wins, nothing to replan
     m.observe({(3, 3): False})  # free after an obstacle: the obstacle stays
-    assert m._buf[15] == OBSTACLE
+    assert m._buf[15] == OBSTACLE and m._contra == []
+    m.observe({c: False for c in m.to_sense()})
+    nxt = m.next_move()
+    with pytest.raises(GridcoverError, match="the robot is moving to it"):
+        m.observe({nxt: True})
+    with pytest.raises(GridcoverError, match="the robot stands on it"):
+        m.observe({(0, 0): True})
+    other = (1, 0) if nxt == (0, 1) else (0, 1)
+    m.observe({other: True})  # sensed free before: the planner replans at the next move
+    m.arrived(nxt)
     m.observe({c: False for c in m.to_sense()})
     m.next_move()
-    with pytest.raises(GridcoverError, match="contradiction"):
-        m.observe({(0, 1): True})
+    assert m._ag.know[other[0] * 4 + other[1]] == OBSTACLE
+    assert m._stats["contradictions"] == 1
 
 
 @pytest.mark.parametrize(
@@ -380,3 +389,61 @@ def test_failed_checks_the_move():
     assert m.position == (0, 0) and m.pending is None and m._buf[nxt[0] * 3 + nxt[1]] == OBSTACLE
     again = m.next_move()
     assert again is not None and again != nxt
+
+
+class _FlakyRobot:
+    """A robot that reads its whole footprint at every cell (not only what it is asked),
+    misreads the cells of ``misread`` as free the first time it reads them, and cannot
+    enter an obstacle (it says failed())."""
+
+    def __init__(self, cells: np.ndarray, sensor: str, misread: set) -> None:
+        self.cells = cells
+        self.offsets = gridcover.sensors.parse_sensor(sensor).offsets.tolist()
+        self.misread = set(misread)
+        self.read: set = set()
+
+    def readings(self, at, asked) -> dict:
+        h, w = self.cells.shape
+        cells = set(asked) | {
+            (at[0] + dr, at[1] + dc)
+            for dr, dc in self.offsets
+            if 0 <= at[0] + dr < h and 0 <= at[1] + dc < w
+        }
+        out = {}
+        for c in cells:
+            first = c not in self.read
+            self.read.add(c)
+            out[c] = bool(self.cells[c] == OBSTACLE) and not (first and c in self.misread)
+        return out
+
+    def run(self, m: Mission) -> None:
+        while not m.done:
+            m.observe(self.readings(m.position, m.to_sense()))
+            nxt = m.next_move()
+            if nxt is None:
+                break
+            if self.cells[nxt] == OBSTACLE:
+                m.failed(nxt)
+            else:
+                m.arrived(nxt)
+
+
+@pytest.mark.parametrize(
+    ("planner", "sensor"), [("tracc", "cross"), ("tracc-plus", "square"), ("lsp", "cross")]
+)
+def test_a_reading_contradicting_a_sensed_cell_makes_the_obstacle_win_and_the_mission_replan(
+    planner, sensor
+):
+    """Obstacles first misread as free and read right later: the mission replans around
+    them, never enters an obstacle, and the run is legal and complete on the true field."""
+    g = G.rooms(18, 20, 4)
+    obstacles = [tuple(c) for c in np.argwhere(g.cells == OBSTACLE).tolist()]
+    rng = np.random.default_rng(5)
+    misread = {obstacles[i] for i in rng.choice(len(obstacles), 25, replace=False)}
+    m = Mission(g.shape, _start(g), planner, sensor=sensor)
+    _FlakyRobot(g.cells, sensor, misread).run(m)
+    r = m.result(grid=g)
+    assert r.stats.get("contradictions", 0) > 0
+    assert all(g.cells[tuple(c)] != OBSTACLE for c in r.path.tolist())
+    v = gridcover.verify(g, r, require_complete=True)
+    assert v.ok, str(v)

@@ -431,6 +431,8 @@ class Mission:
         self._begun = False
         self._regrant = True  # False after a failed move: the next advance grants nothing
         self._failures = 0
+        self._contra: list[int] = []  # cells sensed free, read as obstacles since
+        self._contradicted: set[int] = set()
         self._phase = _SENSE
         self._start = s0
         self._at = s0  # the cell the robot stands on (confirmed)
@@ -460,9 +462,13 @@ class Mission:
 
     def observe(self, readings: Mapping[Cell, Any]) -> None:
         """Take ``{(row, col): reading}``: ``True`` (or 1) for an obstacle, ``False`` (0)
-        for free. Readings of cells already observed change nothing, but for an obstacle
-        read where free was read before and the planner has not sensed it yet: the
-        obstacle wins. Cells the map gives (``outside``, ``walls``) keep the map's code."""
+        for free. A cell read again as before changes nothing; read as an obstacle where
+        free was read before, the obstacle wins — and if the planner had sensed it free,
+        the mission replans at the next move (:meth:`failed` tells how; counted in
+        ``stats["contradictions"]``). Not on the robot's own cell or the cell it is moving
+        to: a one-line error (the robot says :meth:`failed` for a cell it cannot enter).
+        A free reading of a known obstacle changes nothing. Cells the map gives
+        (``outside``, ``walls``) keep the map's code."""
         h, w = self._h, self._w
         seen = self._seen
         buf = self._buf
@@ -491,12 +497,14 @@ class Mission:
             if seen[i]:
                 if not (v == 1 and buf[i] == FREE):
                     continue  # the same reading again, or free where an obstacle is known
-                if self._ag.know[i] < _UNKNOWN:
-                    raise GridcoverError(
-                        f"cell ({r}, {c}) was read free and the planner has sensed it so; an "
-                        "obstacle read there now is a contradiction the mission cannot "
-                        "replan for yet"
-                    )
+                if self._ag.know[i] < _UNKNOWN:  # sensed free: the planner replans
+                    if i == at or (self._phase == _MOVE and i == self._want):
+                        where = "stands on" if i == at else "is moving to"
+                        raise GridcoverError(
+                            f"cell ({r}, {c}) reads as an obstacle, but the robot {where} "
+                            "it (a move the robot cannot make: failed())"
+                        )
+                    self._contra.append(i)
             buf[i] = v
             seen[i] = 1
             if pend is not None:
@@ -517,7 +525,7 @@ class Mission:
             more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
             cells = ", ".join(f"({r}, {c})" for r, c in missing[:5])
             raise GridcoverError(f"missing readings: {cells}{more} (see to_sense())")
-        self._advance()
+        self._step()
         if self._pending is not None:
             self._flush()
         return divmod(self._want, self._w) if self._phase == _MOVE else None
@@ -545,6 +553,8 @@ class Mission:
         self._seen[i] = 1
         self._ag.know[i] = OBSTACLE  # the knowledge learns it: no way plans through it
         self._replan()
+        self._failures += 1
+        self._stats["failed_moves"] = self._failures
         self._phase = _SENSE
         self._asked = None
         if self._pending is not None:
@@ -576,8 +586,6 @@ class Mission:
         self._resume = None
         self._legs = []
         self._regrant = False
-        self._failures += 1
-        self._stats["failed_moves"] = self._failures
 
     def missing(self) -> list[Cell]:
         """The cells :meth:`next_move` still needs readings of (empty when it can go on):
@@ -622,6 +630,22 @@ class Mission:
             if all(seen[i] for i in asked):
                 return []
         return [divmod(i, self._w) for i in self._read_cells(True)]
+
+    def _step(self) -> None:
+        """Make the granted move (sensing there) and plan to the next; then, if readings
+        contradicted cells the planner had sensed free, the obstacles win: the knowledge
+        learns them and the mission replans from where the agent stands (as after a failed
+        move)."""
+        self._advance()
+        if self._contra:
+            know = self._ag.know
+            for i in self._contra:
+                know[i] = OBSTACLE
+                self._contradicted.add(i)
+            self._contra.clear()
+            self._replan()
+            self._stats["contradictions"] = len(self._contradicted)
+            self._advance()
 
     def _advance(self) -> None:
         """Sense from the robot's cell (the first time: begin there; later: the granted
@@ -853,7 +877,7 @@ class Mission:
                 missing = self._missing()
                 if missing:
                     raise GridcoverError(f"record {ev.seq}: readings missing for {missing[0]}")
-                self._advance()
+                self._step()
                 if ev.kind == MOVE and (self._phase != _MOVE or self._want != ev.cell):
                     raise GridcoverError(
                         f"record {ev.seq} moves to {divmod(ev.cell, w)}, the planner to "
@@ -926,6 +950,8 @@ def record(path: str | Path) -> tuple[Mission, list[RecordRow]]:
             source = "map"
         elif i in failed:
             source = "failed"  # an obstacle because the robot could not enter it
+        elif i in m._contradicted:
+            source = "contradicted"  # read free, then an obstacle: the obstacle won
         else:
             source = "sensor" if got is not None else ""
         if prior[i]:
