@@ -22,6 +22,7 @@ GRIDCOVER = [
     "InvalidStartError",
     "MapFormatError",
     "MapTooLargeError",
+    "Mission",
     "PlannerSpec",
     "UnknownPlannerError",
     "UnknownScenarioError",
