@@ -243,6 +243,8 @@ def test_bench_sweeps_sensors_and_motions_where_planners_support_them(capsys, tm
     assert len(runs) == 4 + 2  # tracc: 2 sensors x 2 motions; bsa: 2 sensors x motion 4
     assert all(r["verified"] == "True" for r in rows)
     assert any('"motion": "8"' in p for _, p in runs)
+    summary = (tmp_path / "summary.md").read_text()
+    assert "| tracc motion=8 sensor=disc:2 | sense | disc:2 |" in summary  # the run's sensor
     code, _text, err = cli(capsys, "bench", "gen:open:size=8", "--planners", "bsa",
                           "--motion", "8", "--out", str(tmp_path / "b"))  # fmt: skip
     assert code == 2 and "no planner of the bench runs with motion 8" in err

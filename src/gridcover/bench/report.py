@@ -324,7 +324,8 @@ def write_report(csv_path: str | Path, outdir: str | Path) -> None:
         f"each run timed {span(repeats)} time{'s' if repeats[-1] > 1 else ''} "
         "(the median kept).",
         "",
-        "*moves ÷ bound*: moves over the sensing lower bound ⌈(N−5)/3⌉ (N sensable cells); "
+        "*moves ÷ bound*: moves over the sensing lower bound ⌈(N−5)/3⌉ (N sensable cells; "
+        "for another sensor or motion, ⌈(N−|F|)/m⌉ of its footprint F, docs/metrics.md); "
         "*visit bound*: N_free − 1 moves. *sensed*: the share of the sensable cells sensed "
         "(the coverage a sensing planner aims at); *visited*: the share of the start's free "
         "cells stood on (a visiting planner's aim). Times are of the `cover()` call alone, "
@@ -349,7 +350,8 @@ def write_report(csv_path: str | Path, outdir: str | Path) -> None:
     for pl in planners:
         mine = [r for r in rows if r["label"] == pl]
         spec = PLANNERS.get(mine[0]["planner"])
-        declared = f"{spec.goal} | {spec.sensor}" if spec else "? | ?"
+        run_sensor = mine[0]["params_dict"].get("sensor")  # a bench --sensor sweep's
+        declared = f"{spec.goal} | {run_sensor or spec.sensor}" if spec else "? | ?"
         cov = [r["coverage"] for r in mine]
         vis = [r["visit_coverage"] for r in mine]
         vb = [r["moves"] / r["bound_visit"] for r in mine if r["bound_visit"]]
