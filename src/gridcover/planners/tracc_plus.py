@@ -3,15 +3,17 @@
 After Thiayagarajan & Balaji (2012), *Traversal Algorithm for Complete Coverage* (the
 ``tracc`` planner); gridcover's own design, measured in ``docs/planners.md``.
 
-Capabilities: online, sensor = the cardinal cross, goal = *sense* every sensable cell,
-complete, deterministic.
+Capabilities: online; every sensor model (its rules count what a step senses over the
+run's footprint) and motion 4 or 8; goal = *sense* every sensable cell; complete,
+deterministic.
 
 The rules, in the order the agent tries them at every decision:
 
 0. **The regime.** After ``hold`` decisions in a row in a corridor (a place at most two
    cells wide, counting cells known free, across rows or columns) the lanes stop; after
    ``hold`` decisions in a row in open space they start again.
-1. **On a lane** (rows ≡ 1 mod ``spacing``; columns when the field is taller than wide), in
+1. **On a lane** (rows ≡ R mod ``spacing``, by default ``2R + 1`` for a sensor reaching R
+   rows — every third row for the cross; columns when the field is taller than wide), in
    open space: step along the lane while the step senses something; else go on to the
    lane's next useful cell within ``look`` cells, past obstacles, if the detour is at most
    ``slack`` moves longer than straight; else move to the lane ``spacing`` rows down (else
@@ -34,7 +36,8 @@ Deviations and choices
 This is not the paper's algorithm (that is ``tracc``); each rule above is a change of it,
 made for fewer moves and motivated by a measurement in ``docs/planners.md``:
 
-* lanes every third row, not every other (a lane senses three rows);
+* lanes every third row, not every other (a lane senses three rows; ``2R + 1`` for a sensor
+  reaching R rows);
 * no walk to a cell whose footprint is sensed (the paper walks to every flow cell);
 * detours and lane changes only when short; otherwise the nearest unsensed cell (a frontier
   move) instead of the next flow cell in lane order;
