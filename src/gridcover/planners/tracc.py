@@ -3,8 +3,9 @@
 Thiayagarajan, K. and Balaji, C. G. (2012). *Traversal Algorithm for Complete Coverage.*
 Journal of Computer Science 8(12): 2032-2041. doi:10.3844/jcssp.2012.2032.2041
 
-Capabilities: online (senses as it goes, never reads the map), sensor = the cardinal cross,
-goal = *sense* every sensable cell, complete on every map.
+Capabilities: online (senses as it goes, never reads the map), sensor = the cardinal cross
+(the paper's; every other sensor model too, with lanes spaced to its reach), motion 4 (the
+paper's) or 8, goal = *sense* every sensable cell, complete on every map.
 
 The algorithm (Table 2 and §3 of the paper):
 
