@@ -28,6 +28,7 @@ def cover(
     end_xy: tuple[float, float] | None = None,
     sensor: str | None = None,
     motion: int | str | None = None,
+    faults: str | None = None,
     **params: Any,
 ) -> CoverageResult:
     """Cover ``grid`` from ``start`` with ``planner`` and return the result.
@@ -67,6 +68,15 @@ def cover(
     end
         An end point (a dock): once the planner is done, the path goes on to it by the
         shortest known-safe path (step kind :data:`~gridcover.trace.STEP_DOCK`).
+    faults
+        A sensor fault model, ``"miss=P, flip=P, seed=S"`` (:mod:`gridcover.faults`): the
+        planner runs as a :class:`~gridcover.mission.Mission` fed by a seeded faulty sensor
+        over ``grid`` — readings missed (asked again), flipped (an obstacle read free is
+        re-read when the robot is beside it again, or the robot fails to enter it) — and
+        ``stats`` counts what happened (``faults_*``, ``contradictions``, ``failed_moves``);
+        ``gridcover.verify.fault_cost`` (in the module) says what it cost. Motion 4 only,
+        without an end point, clearance or budget; ``progress`` is not called. ``None``
+        (default): the plain simulation.
     **params
         The planner's declared parameters (``gridcover planners`` lists them).
 
@@ -83,6 +93,8 @@ def cover(
     sens = spec.check_sensor(sensor)
     mot = spec.check_motion(motion)
     s, e, r = resolve_ends(g, start, start_xy, end, end_xy, robot_radius)
+    if faults is not None:
+        return _cover_faulty(g, s, e, r, spec.name, values, sens, mot, budget, faults)
     return simulate(
         spec.load(),
         spec.name,
@@ -96,6 +108,36 @@ def cover(
         sensor=sens,
         motion=mot,
     )
+
+
+def _cover_faulty(
+    g: Grid,
+    s: Cell,
+    e: Cell | None,
+    r: float,
+    name: str,
+    values: dict[str, Any],
+    sens: Any,
+    mot: int,
+    budget: int | None,
+    faults: str,
+) -> CoverageResult:
+    """``cover()`` with a fault model: :func:`gridcover.faults.run_faulty` (no progress
+    reports: a mission runs step by step from Python)."""
+    from gridcover.errors import InvalidParameterError
+    from gridcover.faults import parse_faults, run_faulty
+
+    model = parse_faults(faults)  # a bad spec first: its own one-line error
+    for bad, what in (
+        (mot != 4, "motion 8"),
+        (e is not None, "an end point"),
+        (r > 0, "a robot radius"),
+        (budget is not None, "a budget"),
+    ):
+        if bad:
+            raise InvalidParameterError(f"faults= runs with motion 4 only, without {what}")
+    result, _ = run_faulty(g, s, name, values, sens.name, model)
+    return result
 
 
 def resolve_ends(

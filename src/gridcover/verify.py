@@ -88,7 +88,7 @@ from gridcover.errors import InvalidParameterError
 from gridcover.grid import FREE, OBSTACLE, OUTSIDE, Grid, as_grid
 from gridcover.sensors import Sensor, parse_sensor  # the spec only: kind, radius, los, name
 
-__all__ = ["Verdict", "verify"]
+__all__ = ["FaultCost", "Verdict", "fault_cost", "verify"]
 
 _CROSS = ndimage.generate_binary_structure(2, 1)
 _TURN_UNIT = {4: "heading changes", 8: "45-degree units"}
@@ -496,4 +496,50 @@ def verify(
         sensor=sens.name,
         motion=mo,
         length=length,
+    )
+
+
+@dataclass
+class FaultCost:
+    """What a run's sensor faults cost (:func:`fault_cost`): the faulty run against the
+    fault-free run on the same grid, both recomputed by :func:`verify`."""
+
+    verdict: Verdict  #: the faulty run's own certificate
+    extra_moves: int  #: its moves over the fault-free run's (negative: fewer, cut short)
+    lost_coverage: float  #: the fault-free run's coverage minus the faulty run's
+    extra_unsensed: int  #: cells unsensed in the faulty run over the fault-free run's
+    #: the faulty run's fault counters (``stats``: ``faults_*``, ``contradictions``,
+    #: ``failed_moves``), as the run reported them
+    counters: dict[str, int] = field(default_factory=dict)
+
+    def __str__(self) -> str:
+        c = self.counters
+        return (
+            f"faults cost {self.extra_moves:+d} moves, {self.extra_unsensed:+d} cells unsensed "
+            f"({self.lost_coverage:.4%} coverage) against the fault-free run; readings missed "
+            f"{c.get('faults_missed', 0)} (asked again), flipped {c.get('faults_flipped', 0)}, "
+            f"re-read {c.get('faults_reread', 0)}, contradictions {c.get('contradictions', 0)}, "
+            f"failed moves {c.get('failed_moves', 0)}; faulty run "
+            + ("verified" if self.verdict.ok else "NOT verified")
+        )
+
+
+def fault_cost(grid: Grid | ArrayLike, faulty: Any, clean: Any) -> FaultCost:
+    """What the faults of ``faulty`` (a run with ``cover(..., faults=...)``) cost against
+    ``clean``, the fault-free run of the same planner on ``grid``: both paths verified here
+    from the truth (:func:`verify`), the difference in moves, coverage and unsensed cells,
+    and the counters the faulty run reported. The faulty run is not required complete."""
+    v = verify(grid, faulty)
+    base = verify(grid, clean)
+    stats = _get(faulty, "stats") or {}
+    keys = ("contradictions", "failed_moves")
+    counters = {
+        str(k): int(val) for k, val in stats.items() if str(k).startswith("faults_") or k in keys
+    }
+    return FaultCost(
+        verdict=v,
+        extra_moves=v.moves - base.moves,
+        lost_coverage=base.coverage - v.coverage,
+        extra_unsensed=v.unsensed - base.unsensed,
+        counters=counters,
     )
