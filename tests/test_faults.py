@@ -185,3 +185,25 @@ def test_both_corrections_happen() -> None:
     assert totals["faults_false_obstacles"] > 0
     assert extra > 0  # the faults cost something
     assert "faults cost" in str(cost) and "\n" not in str(cost)
+
+
+def test_run_takes_faults_and_reports_them(capsys, tmp_path):
+    from cli_runner import cli
+
+    out = tmp_path / "r.json"
+    spec = "miss=0.1, flip=0.05, seed=3"
+    code, text, err = cli(capsys, "run", "--scenario", "paper-fig4", "--faults", spec,
+                          "--json", str(out))  # fmt: skip
+    assert code == 0, err
+    g = gridcover.get_scenario("paper-fig4").grid()
+    r = gridcover.cover(g, faults=spec)
+    line = next(x for x in text.splitlines() if x.startswith("faults ("))
+    assert f"{r.stats['faults_asked']} readings asked" in line
+    assert f"{r.stats['faults_missed']} missed" in line
+    import json
+
+    assert json.loads(out.read_text())["path"] == r.path.tolist()
+    code, _text, err = cli(capsys, "run", "--scenario", "paper-fig4", "--faults", "miss=2",
+                           "--json", str(tmp_path / "bad.json"))  # fmt: skip
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "bad.json").exists()

@@ -323,6 +323,12 @@ def cli() -> None:
     help="4 (default): steps to the 4 neighbours; 8: diagonal steps too, never cutting a "
     "corner (planners that support it: `gridcover planners -v`).",
 )
+@click.option(
+    "--faults",
+    metavar="SPEC",
+    help='Simulate a faulty sensor: "miss=P, flip=P, seed=S" (readings missed and asked '
+    "again, readings flipped; the run's stats count them; docs/mission.md).",
+)
 @click.option("--budget", type=click.IntRange(min=0), help="Stop after this many moves.")
 @click.option(
     "--cell-size",
@@ -419,6 +425,7 @@ def run(
     params: tuple[str, ...],
     sensor: str | None,
     motion: str | None,
+    faults: str | None,
     budget: int | None,
     cell_size: float | None,
     cell_pixels: int | None,
@@ -498,6 +505,7 @@ def run(
             robot_radius=robot_radius,
             sensor=sens.name,
             motion=mot,
+            faults=faults,
             **given,
         )
         if progress:

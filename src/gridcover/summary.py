@@ -166,6 +166,16 @@ def run_report(
                 f"interior obstacle cells: {m['interior_obstacles']} (no reachable cell touches "
                 "them, so nobody could sense them; not listed above)"
             )
+    st = result.stats
+    if "faults" in st:  # a simulated faulty sensor (gridcover.faults)
+        lines.append(
+            f"faults ({st['faults']}): {st['faults_asked']} readings asked, "
+            f"{st['faults_missed']} missed (asked again), {st['faults_flipped']} flipped — "
+            f"{st['faults_false_obstacles']} free cells read as obstacles (kept: the obstacle "
+            f"wins), {st['faults_flipped_free']} obstacles read as free ({st['faults_reread']} "
+            f"re-read, {st['faults_failed_moves']} failed moves, "
+            f"{st['faults_uncorrected']} never corrected)"
+        )
     moves = f"moves {m['moves']}, turns {m['turns']}"
     if getattr(result, "motion", 4) == 8:  # diagonal steps: their length, turns in 45° units
         moves = f"moves {m['moves']} (length {m['length']:.1f}), turns {m['turns']} × 45°"
