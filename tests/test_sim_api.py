@@ -5,6 +5,7 @@ from __future__ import annotations
 import base64
 import json
 import re
+import time
 import warnings
 from pathlib import Path
 
@@ -477,6 +478,46 @@ def test_a_run_past_the_time_out_is_stopped_and_the_server_goes_on():
         r = c.post("/api/run", json={"field": field(fig4())})
         assert r.status_code in (200, 422)
         assert c.get("/api/meta").status_code == 200
+
+
+def test_a_run_past_the_queue_bound_is_a_429_with_retry_after():
+    pool = gridcover.web.runner.RunPool(workers=1, max_waiting=0)  # not started: none free
+    with TestClient(create_app(limits=LIMITS, pool=pool)) as c:
+        r = c.post("/api/run", json={"field": field(fig4())})
+        assert r.status_code == 429 and int(r.headers["retry-after"]) >= 1
+        assert "waiting" in error_of(r)
+        h = c.get("/api/health").json()
+    assert h["refused"] == 1 and h["peak_admitted"] == 0 and h["max_admitted"] == 1
+    assert (h["running"], h["waiting"]) == (0, 0)
+
+
+def test_health_is_ready_only_once_the_workers_have_compiled_every_planner():
+    """``ready`` is false while the worker starts and compiles, true after; once it is true,
+    no run of any planner, sensor kind or motion waits for a compilation."""
+    pool = gridcover.web.runner.RunPool(workers=1)
+    assert pool.status()["ready"] is False  # not started
+    pool.start()
+    try:
+        with TestClient(create_app(limits=LIMITS, pool=pool)) as c:
+            h = c.get("/api/health").json()  # the worker is still spawning (importing numba)
+            assert h["ready"] is False and h["workers_warm"] == 0, h
+            t0 = time.monotonic()
+            while not (h := c.get("/api/health").json())["ready"]:
+                assert time.monotonic() - t0 < 300, f"not ready within 300 s: {h}"
+                time.sleep(0.1)
+            assert (h["workers"], h["workers_ready"], h["workers_warm"]) == (1, 1, 1)
+            f = field(fig4())
+            for spec in gridcover.planners.PLANNERS.values():
+                for sensor in ("cross", "square:1"):
+                    for motion in getattr(spec, "motions", (4,)):
+                        body = {"field": f, "planner": spec.name, "sensor": sensor}
+                        r = c.post("/api/run", json={**body, "motion": motion})
+                        assert r.status_code == 200, (spec.name, sensor, motion, r.text)
+            h = c.get("/api/health").json()
+            assert h["compiles"] == 0 and h["ready"] is True, h
+    finally:
+        pool.close()
+    assert pool.status()["ready"] is False
 
 
 def test_result_json_is_written_by_result_py():

@@ -31,6 +31,7 @@ ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).parent / "data"
 CHROMIUM = "/usr/bin/chromium"
 SHOT = ROOT / "docs" / "figures" / "sim.png"
+READY_WITHIN = 300.0  # s: the server's workers compiling, before any test's time-out
 
 
 def _need(what: str) -> None:
@@ -54,16 +55,22 @@ def server(tmp_path_factory):
     )
     url = f"http://127.0.0.1:{port}/"
     try:
-        for _ in range(300):
+        # the workers compile every planner's kernels first (a minute on a cold numba cache):
+        # wait for /api/health to say so, with a generous bound, so that each test's own
+        # time-outs count only its runs
+        t0 = time.monotonic()
+        while True:
             try:
-                urllib.request.urlopen(url + "api/meta", timeout=1)
-                break
+                with urllib.request.urlopen(url + "api/health", timeout=2) as r:
+                    if json.loads(r.read())["ready"]:
+                        break
             except (urllib.error.URLError, OSError):
-                if proc.poll() is not None:
-                    pytest.fail(f"gridcover sim exited: {out.read_text()}")
-                time.sleep(0.1)
-        else:
-            pytest.fail("gridcover sim did not answer in 30 s")
+                pass
+            if proc.poll() is not None:
+                pytest.fail(f"gridcover sim exited: {out.read_text()}")
+            if time.monotonic() - t0 > READY_WITHIN:
+                pytest.fail(f"gridcover sim's workers were not ready in {READY_WITHIN:g} s")
+            time.sleep(0.1)
         yield url
     finally:
         proc.terminate()

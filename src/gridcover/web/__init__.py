@@ -38,7 +38,7 @@ def serve(
     except OSError as e:
         sock.close()
         raise GridcoverError(f"cannot listen on {host}:{port}: {e.strerror or e}") from None
-    sock.listen(128)
+    sock.listen(1024)  # a burst of connections waits here rather than being reset
     sock.set_inheritable(True)
     real_port = sock.getsockname()[1]
     shown = f"[{host}]" if family == socket.AF_INET6 else host
@@ -48,7 +48,7 @@ def serve(
         app,
         log_level="warning",
         timeout_keep_alive=5,
-        limit_concurrency=200,
+        limit_concurrency=512,  # past this uvicorn answers 503; runs are bounded far below
         server_header=False,
     )
     server = uvicorn.Server(config)

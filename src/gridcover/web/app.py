@@ -3,6 +3,8 @@
 Endpoints (``docs/sim.md``):
 
 * ``GET /`` — the page; ``GET /static/…`` — its script and style (from the package).
+* ``GET /api/health`` — ``{"ready": …}``: true once every worker has compiled every
+  planner's kernels (10-60 s after a start on a cold numba cache); the run counters.
 * ``GET /api/meta`` — planners with their declared parameters, scenarios, generators,
   limits, and the field given on the command line.
 * ``GET /api/scenario/{name}`` — a built-in field.
@@ -17,7 +19,9 @@ row-major ``uint8`` cell values (0 free, 1 obstacle, 2 outside) in base64, ``sta
 ``[row, col]``. A run's path, step kinds and cell lists travel as base64 little-endian
 ``int32`` flat indices ``row * width + col`` (``uint8`` for the kinds).
 
-Every refusal is a 4xx with ``{"error": "<one line>"}``; the server process never runs a
+Every refusal is a 4xx with ``{"error": "<one line>"}``; a run refused because
+``max_waiting_runs`` runs already wait for the workers is a 429 with a ``Retry-After``
+header. The server process never runs a
 planner itself (see :mod:`gridcover.web.runner`).
 """
 
@@ -314,6 +318,9 @@ def create_app(
             }
         )
 
+    async def health(request: Request) -> Response:
+        return JSONResponse(runs.status())
+
     async def scenario(request: Request) -> Response:
         from gridcover.scenarios import get_scenario
 
@@ -467,7 +474,10 @@ def create_app(
         return _error(422, str(exc))
 
     async def on_busy(request: Request, exc: Exception) -> Response:
-        return _error(429, str(exc))
+        retry = getattr(exc, "retry_after", 1)
+        return JSONResponse(
+            {"error": str(exc)}, status_code=429, headers={"Retry-After": str(int(retry))}
+        )
 
     async def on_failed(request: Request, exc: Exception) -> Response:
         return _error(500, str(exc))
@@ -489,6 +499,7 @@ def create_app(
         routes=[
             Route("/", index),
             Route("/api/meta", meta),
+            Route("/api/health", health),
             Route("/api/scenario/{name}", scenario),
             Route("/api/generate", generate, methods=["POST"]),
             Route("/api/upload", upload, methods=["POST"]),

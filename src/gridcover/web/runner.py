@@ -15,7 +15,10 @@ any sensor but the cross) is first answered ``("compiling",)`` and, once compile
 ``("warm",)``. Once ready, a worker warms up every other planner in a background thread
 (:func:`gridcover.api.warmup`), then every planner's footprint variant, the workers in
 different orders so that on a first start they share the compiling; a job never waits for
-it (the kernels run without the GIL), except for its own planner and variant.
+it (the kernels run without the GIL), except for its own planner and variant. When the
+background warm-up is done (every planner, its footprint variant and, for a planner with
+8-connected motion, those variants too) the worker sets its ``warmed`` event: the pool's
+:meth:`RunPool.status` (``/api/health``) says ``ready`` once every worker has.
 """
 
 from __future__ import annotations
@@ -40,7 +43,12 @@ class RunTimeoutError(Exception):
 
 
 class RunBusyError(Exception):
-    """Too many runs are waiting, or no worker became free in time."""
+    """Too many runs are waiting, or no worker became free in time (answered 429, with
+    ``retry_after`` seconds in a ``Retry-After`` header)."""
+
+    def __init__(self, message: str, retry_after: int = 1) -> None:
+        super().__init__(message)
+        self.retry_after = retry_after
 
 
 class RunFailedError(Exception):
@@ -136,8 +144,9 @@ def _warm_up(name: str, sensor: str | None = None, motion: int | None = None) ->
 def _warm_the_rest(order: int) -> None:
     """Warm up every registered planner, starting ``order`` places into the list, so that
     two workers starting together compile different planners first (the other then loads
-    them from numba's disk cache): first the cross's variants, then the footprint's."""
-    from gridcover.planners import planner_names
+    them from numba's disk cache): first the cross's variants, then the footprint's, then
+    those of 8-connected motion for a planner that has it."""
+    from gridcover.planners import PLANNERS, planner_names
 
     names = planner_names()
     k = order % max(1, len(names))
@@ -145,14 +154,24 @@ def _warm_the_rest(order: int) -> None:
         _warm_up(name)
     for name in names[k:] + names[:k]:
         _warm_up(name, "square")
+    for name in names[k:] + names[:k]:
+        if 8 in tuple(getattr(PLANNERS[name], "motions", (4,))):
+            _warm_up(name, None, 8)
+            _warm_up(name, "square", 8)
 
 
-def _worker(conn: Connection, order: int = 0) -> None:  # pragma: no cover - a child process
+def _warm_all(order: int, warmed: Any) -> None:  # pragma: no cover - a child process
+    _warm_the_rest(order)
+    if warmed is not None:
+        warmed.set()
+
+
+def _worker(conn: Connection, order: int = 0, warmed: Any = None) -> None:  # pragma: no cover
     from gridcover.errors import GridcoverError
 
     _warm_up("tracc")  # the default planner, before the worker says it is ready
     conn.send(("ready",))
-    threading.Thread(target=_warm_the_rest, args=(order,), daemon=True).start()
+    threading.Thread(target=_warm_all, args=(order, warmed), daemon=True).start()
     while True:
         try:
             job = conn.recv()
@@ -177,6 +196,8 @@ def _worker(conn: Connection, order: int = 0) -> None:  # pragma: no cover - a c
 class _Worker:
     proc: BaseProcess
     conn: Connection
+    warmed: Any  # a multiprocessing Event the worker sets once it has compiled everything
+    ready: bool = False  # it has reported ready (the default planner compiled)
 
 
 class RunPool:
@@ -209,6 +230,10 @@ class RunPool:
         self._waiting = 0
         self._closed = False
         self._spawned = 0
+        self._admitted = 0  # runs waiting for a worker or running, now
+        self.peak_admitted = 0  #: the most runs admitted at once (waiting or running)
+        self.refused = 0  #: runs refused as busy (429)
+        self.compiles = 0  #: runs that had to wait for their worker to compile a kernel
 
     def start(self) -> None:
         """Start the workers; each joins the idle queue once it reports ready."""
@@ -220,15 +245,16 @@ class RunPool:
             return
         parent, child = self._ctx.Pipe()
         self._spawned += 1
+        warmed = self._ctx.Event()
         proc = self._ctx.Process(
             target=_worker,
-            args=(child, 3 * self._spawned),
+            args=(child, 3 * self._spawned, warmed),
             name="gridcover-sim-worker",
             daemon=True,
         )
         proc.start()
         child.close()
-        wk = _Worker(proc, parent)
+        wk = _Worker(proc, parent, warmed)
         with self._lock:
             self._all.append(wk)
         threading.Thread(target=self._await_ready, args=(wk,), daemon=True).start()
@@ -239,6 +265,7 @@ class RunPool:
         except (EOFError, OSError):
             ok = False
         if ok and not self._closed:
+            wk.ready = True
             self._idle.put(wk)
         else:
             self._discard(wk)
@@ -259,21 +286,34 @@ class RunPool:
         """Send ``job`` to a free worker and return its answer (blocking; call it from a
         thread). Raises :class:`GridcoverError` for the user's bad input, or one of
         :class:`RunTimeoutError`, :class:`RunBusyError`, :class:`RunFailedError`."""
-        from gridcover.errors import GridcoverError
-
         with self._lock:
             if self._closed:
-                raise RunBusyError("the server is shutting down")
+                raise RunBusyError("the server is shutting down", retry_after=5)
             if self._waiting >= self.max_waiting:
+                self.refused += 1
                 raise RunBusyError(
-                    f"{self._waiting} runs are already waiting; try again in a moment"
+                    f"{self._waiting} runs are already waiting for the {self.workers} "
+                    "worker(s); try again in a moment"
                 )
             self._waiting += 1
+            self._admitted += 1
+            self.peak_admitted = max(self.peak_admitted, self._admitted)
+        try:
+            return self._run_admitted(job)
+        finally:
+            with self._lock:
+                self._admitted -= 1
+
+    def _run_admitted(self, job: dict[str, Any]) -> Any:
+        from gridcover.errors import GridcoverError
+
         try:
             wk = self._idle.get(timeout=self.wait)
         except queue.Empty:
+            with self._lock:
+                self.refused += 1
             raise RunBusyError(
-                f"no worker became free within {self.wait:g} s; try again later"
+                f"no worker became free within {self.wait:g} s; try again later", retry_after=10
             ) from None
         finally:
             with self._lock:
@@ -291,6 +331,8 @@ class RunPool:
                     )
                 answer = wk.conn.recv()
                 if answer[0] == "compiling":  # a planner's first run compiles it first
+                    with self._lock:
+                        self.compiles += 1
                     limit = self.wait
                 elif answer[0] == "warm":
                     limit = self.timeout
@@ -307,6 +349,33 @@ class RunPool:
         if status == "user":
             raise GridcoverError(answer[1])
         raise RunFailedError(f"the run failed: {answer[1]}")
+
+    def status(self) -> dict[str, Any]:
+        """What ``/api/health`` reports: ``ready`` once every worker is up and has compiled
+        every planner's kernels (a run then waits for no compilation); the workers up
+        (``workers_ready``: they take runs) and fully warm; the runs ``running`` and
+        ``waiting`` now; the most ever admitted at once and the bound on it; the runs
+        refused as busy; the runs that had to wait for a compilation."""
+        with self._lock:
+            workers = list(self._all)
+            waiting, admitted = self._waiting, self._admitted
+            counts = {
+                "peak_admitted": self.peak_admitted,
+                "refused": self.refused,
+                "compiles": self.compiles,
+            }
+        up = sum(1 for wk in workers if wk.ready)
+        warm = sum(1 for wk in workers if wk.ready and wk.warmed.is_set())
+        return {
+            "ready": not self._closed and warm >= self.workers,
+            "workers": self.workers,
+            "workers_ready": up,
+            "workers_warm": warm,
+            "running": admitted - waiting,
+            "waiting": waiting,
+            "max_admitted": self.workers + self.max_waiting,
+            **counts,
+        }
 
     def close(self) -> None:
         """Stop every worker."""
