@@ -426,3 +426,25 @@ def test_failed_moves_and_contradictions_replay_from_the_journal(tmp_path):
                 r.arrived(nxt)
         bot.run(r)
         assert np.array_equal(r.path, m.path), snap.name
+
+
+def test_a_flip_in_a_young_journals_log_resumes_from_an_earlier_step(tmp_path: Path) -> None:
+    """The tables reach the main file when the journal is made, so damage in the log of a
+    journal never checkpointed since loses steps, not the journal (found by the fuzz of
+    tests/test_mission_crash.py: the flip below once gave "not a gridcover journal")."""
+    g = G.rooms(12, 14, 4)
+    live = tmp_path / "live.db"
+    m = Mission(g.shape, g.default_start(), "tracc-plus", journal=live)
+    for _ in range(4):
+        m.observe({c: bool(g.cells[c] == OBSTACLE) for c in m.to_sense()})
+        nxt = m.next_move()
+        assert nxt is not None
+        m.arrived(nxt)
+    p = tmp_path / "young.db"
+    shutil.copy(live, p)
+    wal = bytearray(live.with_name("live.db-wal").read_bytes())
+    wal[32 + 24 + 100] ^= 0xFF  # a byte of the log's first frame
+    p.with_name("young.db-wal").write_bytes(bytes(wal))
+    r = Mission.resume(p)
+    assert r.moves <= 4
+    m.close()

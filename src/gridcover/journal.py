@@ -149,6 +149,9 @@ class Journal:
                 ],
             )
             con.execute("COMMIT")
+            # the tables into the main file now: a damaged write-ahead log then loses
+            # steps, never the journal itself (found by tests/test_mission_crash.py's fuzz)
+            con.execute("PRAGMA wal_checkpoint(TRUNCATE)")
         except sqlite3.Error as e:
             con.close()
             raise JournalError(f"journal {p}: cannot write it: {e}") from None
