@@ -53,18 +53,19 @@ but not confirmed by :meth:`~Mission.arrived` is handed out again by ``next_move
 from __future__ import annotations
 
 import base64
+import dataclasses
 import time
 import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from gridcover import knowledge as K
-from gridcover._jit import jit_noalloc
+from gridcover._jit import jit, jit_noalloc
 from gridcover.engine import warm
 from gridcover.errors import GridcoverError, InvalidParameterError, InvalidStartError
 from gridcover.grid import FREE, OBSTACLE, OUTSIDE, Cell, Grid, as_grid
@@ -80,11 +81,13 @@ from gridcover.journal import (
     read,
 )
 from gridcover.motion import parse_motion
+from gridcover.planners._search.point import shortest_path
+from gridcover.planners._search.scratch import new_scratch
 from gridcover.planners.registry import get_planner
 from gridcover.result import CoverageResult, build_result
 from gridcover.sensors import parse_sensor, table_layout
-from gridcover.sim import Kernel, begin, grant, grow, new_agent, plan_walk, wanted
-from gridcover.trace import RUN_FULL, RUN_OK, RUN_PAUSE, RawTrace
+from gridcover.sim import Agent, Kernel, begin, grant, grow, new_agent, plan_walk, step, wanted
+from gridcover.trace import RUN_FULL, RUN_OK, RUN_PAUSE, STEP_DOCK, RawTrace
 
 __all__ = ["Mission", "RecordRow", "record"]
 
@@ -100,7 +103,80 @@ _MOVE = 1  # a move handed out, not yet confirmed
 _DONE = 2
 
 #: The mission parameters a journal records and :meth:`Mission.resume` may be asked to check.
-KEYS = ("shape", "start", "planner", "params", "sensor", "motion", "outside", "walls")
+KEYS = (
+    "shape",
+    "start",
+    "planner",
+    "params",
+    "sensor",
+    "motion",
+    "outside",
+    "walls",
+    "max_moves",
+    "max_seconds",
+    "battery",
+)
+
+#: A journal's DONE record for a mission a budget ended (its value; the kernels' run codes
+#: are below 8).
+_END_BUDGET = 8
+_END_BATTERY = 9
+_WHY = {_END_BUDGET: "budget", _END_BATTERY: "battery_return"}
+
+
+class _ReturnState(NamedTuple):
+    plan: NDArray[np.int32]  #: the cells of the way back, after the robot's cell
+    ctl: NDArray[np.int64]  #: [0]: how many of them are walked
+
+
+@jit
+def _return_resume(
+    truth: NDArray[np.uint8], ag: Agent, s: _ReturnState
+) -> tuple[int, _ReturnState]:
+    """Walk ``s.plan`` (known-free cells, each a 4-neighbour of the one before) through the
+    step primitive; the battery's way back to the start."""
+    while s.ctl[0] < s.plan.shape[0]:
+        got = step(ag, truth, s.plan[s.ctl[0]], STEP_DOCK)
+        if got < 0:
+            return -got, s
+        s.ctl[0] += 1
+    return RUN_OK, s
+
+
+def _return_init(h: int, w: int, start: int, params: dict[str, Any]) -> _ReturnState:
+    return _ReturnState(np.asarray(params["plan"], np.int32), np.zeros(1, np.int64))
+
+
+#: The battery's way back to the start, as a kernel run like the planner's.
+_RETURN = Kernel(
+    init=_return_init,
+    resume=_return_resume,
+    capacity=lambda h, w, s: 16,
+    progress=lambda ag, s: ("back to the start", int(s.ctl[0]), int(s.plan.shape[0])),
+    stats=lambda s: {},
+)
+
+
+def _count(value: Any, what: str) -> int | None:
+    """``value`` as a move count (an integer >= 0), or ``None``."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise InvalidParameterError(f"{what} {value!r}: expected a whole number of moves")
+    if value < 0:
+        raise InvalidParameterError(f"{what} {value}: must be at least 0")
+    return int(value)
+
+
+def _secs(value: Any) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidParameterError(f"max_seconds {value!r}: expected a number of seconds")
+    v = float(value)
+    if not v >= 0.0:  # also NaN
+        raise InvalidParameterError(f"max_seconds {value!r}: must be at least 0")
+    return v
 
 
 @jit_noalloc
@@ -226,7 +302,13 @@ class _Setup:
         walls: ArrayLike | None,
         sensor: Any,
         motion: Any,
+        max_moves: Any = None,
+        max_seconds: Any = None,
+        battery: Any = None,
     ) -> None:
+        self.max_moves = _count(max_moves, "max_moves")
+        self.max_seconds = _secs(max_seconds)
+        self.battery = _count(battery, "battery")
         try:
             h, w = (int(v) for v in shape)
         except (TypeError, ValueError):
@@ -268,6 +350,9 @@ class _Setup:
             "motion": self.motion,
             "outside": _pack(self.outside),
             "walls": _pack(self.walls),
+            "max_moves": self.max_moves,
+            "max_seconds": self.max_seconds,
+            "battery": self.battery,
         }
 
     @classmethod
@@ -282,6 +367,9 @@ class _Setup:
             _unpack(d["walls"], h, w),
             d["sensor"],
             d["motion"],
+            d.get("max_moves"),  # a journal from before the budgets: none
+            d.get("max_seconds"),
+            d.get("battery"),
         )
 
     def disagreement(self, key: str, given: Any) -> str | None:
@@ -306,6 +394,10 @@ class _Setup:
             other = parse_sensor(given).name
         elif key == "motion":
             other = parse_motion(given)
+        elif key in ("max_moves", "battery"):
+            other = _count(given, key)
+        elif key == "max_seconds":
+            other = _secs(given)
         elif key in ("outside", "walls"):
             other = _mask(given, self.h, self.w, key)
             same = (mine is None and other is None) or (
@@ -351,6 +443,16 @@ class Mission:
     durable
         With a journal: ``synchronous=FULL`` (safe against a power loss) instead of
         ``NORMAL`` (safe against a crash of the process).
+    max_moves, max_seconds
+        Budgets: once the robot has made ``max_moves`` moves, or ``max_seconds`` of wall
+        time have passed since the mission began (a resumed mission counts from the
+        journal's beginning), the mission is done with status ``budget``.
+    battery
+        The robot can make at most this many moves in all and must end on the start: a
+        move is handed out only if the shortest known-free way back from its cell still
+        fits; else (and when the planner is done elsewhere) the mission hands out that way
+        back, then is done — with status ``battery_return`` if the battery cut the
+        coverage short (docs/mission.md, Budgets).
     """
 
     _journal: Journal | None
@@ -371,11 +473,19 @@ class Mission:
         *,
         walls: ArrayLike | None = None,
         durable: bool = False,
+        max_moves: int | None = None,
+        max_seconds: float | None = None,
+        battery: int | None = None,
     ) -> None:
-        setup = _Setup(shape, start, planner, params, outside, walls, sensor, motion)
+        setup = _Setup(
+            shape, start, planner, params, outside, walls, sensor, motion,
+            max_moves, max_seconds, battery,
+        )  # fmt: skip
         self._open(setup)
+        self._began = time.time()
         if journal is not None:
-            self._journal = Journal.create(journal, setup.to_json(), _version(), durable)
+            mission = setup.to_json() | {"began": self._began}
+            self._journal = Journal.create(journal, mission, _version(), durable)
             self._pending = []
 
     # -- set-up -----------------------------------------------------------------------------
@@ -438,9 +548,19 @@ class Mission:
         self._at = s0  # the cell the robot stands on (confirmed)
         self._want = -1  # the move handed out (phase _MOVE)
         self._code = RUN_OK
+        self._end = RUN_OK  # what the DONE record holds: the run code, or _END_*
         self._seconds = 0.0
         self._journal = None
         self._pending = None
+        self._began = time.time()
+        # the battery: an upper bound on the known-free way back from the robot's cell
+        # (None: not known, search), the bound for the move handed out, and whether the
+        # mission is on its way back
+        self._bound: int | None = 0
+        self._next_bound: int | None = None
+        self._returning = False
+        self._short = False  # the battery cut the coverage short
+        self._scratch: Any = None
 
     # -- the robot's loop ---------------------------------------------------------------------
 
@@ -525,9 +645,11 @@ class Mission:
             more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
             cells = ", ".join(f"({r}, {c})" for r, c in missing[:5])
             raise GridcoverError(f"missing readings: {cells}{more} (see to_sense())")
+        now = time.time()
         self._step()
+        self._budgets(now)
         if self._pending is not None:
-            self._flush()
+            self._flush(now)
         return divmod(self._want, self._w) if self._phase == _MOVE else None
 
     def arrived(self, cell: Cell) -> None:
@@ -536,6 +658,7 @@ class Mission:
         self._phase = _SENSE
         self._at = i
         self._asked = None
+        self._bound = self._next_bound
         if self._pending is not None:
             self._pending.append((ARRIVED, i, 0, i, time.time()))
 
@@ -552,6 +675,7 @@ class Mission:
         self._buf[i] = OBSTACLE
         self._seen[i] = 1
         self._ag.know[i] = OBSTACLE  # the knowledge learns it: no way plans through it
+        self._bound = None  # the way back may have gone through it
         self._replan()
         self._failures += 1
         self._stats["failed_moves"] = self._failures
@@ -575,10 +699,14 @@ class Mission:
         return i
 
     def _replan(self) -> None:
-        """Give the planner up for the footprint sweep, from where the agent stands."""
+        """Give the planner up for the footprint sweep, from where the agent stands (on the
+        battery's way back: a new way back)."""
         from gridcover.planners._footsweep import KERNEL as FOOTSWEEP
 
         self._stats.update(self._kernel.stats(self._state))
+        if self._returning:
+            self._head_back(self._at)
+            return
         warm("<footprint sweep>", FOOTSWEEP, {}, self._sens.kind != "cross")
         plan_walk(self._ag, 0, 0, -1, False)  # no pending walk of the planner's
         self._kernel = FOOTSWEEP
@@ -643,6 +771,7 @@ class Mission:
                 know[i] = OBSTACLE
                 self._contradicted.add(i)
             self._contra.clear()
+            self._bound = None
             self._replan()
             self._stats["contradictions"] = len(self._contradicted)
             self._advance()
@@ -694,13 +823,89 @@ class Mission:
             self._code = int(code)
             self._phase = _DONE
 
-    def _flush(self) -> None:
+    # -- budgets ------------------------------------------------------------------------------
+
+    def _budgets(self, now: float) -> None:
+        """After the planner ran to its next move (or its end), at Unix time ``now``: stop
+        for a spent budget, or turn back for the battery."""
+        s = self._setup
+        if self._phase == _DONE:
+            if self._returning:  # back at the start (or stranded: no way back)
+                self._end = _END_BATTERY if self._short else self._code
+            elif s.battery is not None and self._code == RUN_OK and self._at != self._start:
+                self._head_back(self._at)  # the planner is done: home, the coverage whole
+                self._advance()
+                self._budgets(now)
+            else:
+                self._end = self._code
+            return
+        k = self.moves
+        if (s.max_moves is not None and k >= s.max_moves) or (
+            s.max_seconds is not None and now - self._began >= s.max_seconds
+        ):
+            self._stop(_END_BUDGET)
+            return
+        battery = s.battery
+        if battery is None:
+            return
+        if self._returning:
+            if k + 1 > battery:  # a failed move made the way back too long: stranded
+                self._stop(_END_BATTERY)
+            return
+        bound = self._bound
+        if bound is not None and k + 2 + bound <= battery:
+            self._next_bound = bound + 1  # the way back grows by at most a move
+            return
+        d = self._way_back(self._want)
+        if d is not None and k + 1 + len(d) <= battery:
+            self._next_bound = len(d)
+            return
+        self._short = True
+        self._head_back(self._at)
+        self._advance()  # to the first move of the way back, or done on the start
+        self._budgets(now)
+
+    def _stop(self, end: int) -> None:
+        self._stats.update(self._kernel.stats(self._state))
+        self._phase = _DONE
+        self._end = end
+
+    def _way_back(self, frm: int) -> list[int] | None:
+        """The cells of the shortest known-free way (4-neighbour steps, the package's search
+        with its tie-break) from ``frm`` to the start, after ``frm``; ``None``: there is
+        none."""
+        if frm == self._start:
+            return []
+        if self._scratch is None:
+            self._scratch = new_scratch(self._h * self._w)
+        lab, queue, ctr = self._scratch
+        self._stats["battery_searches"] = self._stats.get("battery_searches", 0) + 1
+        know = self._ag.know
+        free = np.where(know == K.FREE, know, np.uint8(OBSTACLE))  # unknown: not a way
+        m = int(shortest_path(free, self._h, self._w, frm, self._start, lab, queue, ctr))
+        if m <= 0:
+            return None
+        out: list[int] = queue[:m].tolist()
+        return out
+
+    def _head_back(self, frm: int) -> None:
+        """Give the planner up for the way back to the start from ``frm``; the next
+        :meth:`_advance` (granting nothing) runs it."""
+        plan = self._way_back(frm) or []
+        self._returning = True
+        self._legs = []
+        plan_walk(self._ag, 0, 0, -1, False)
+        self._kernel = _RETURN
+        self._state = _RETURN.init(self._h, self._w, frm, {"plan": plan})
+        self._resume = None
+        self._regrant = False
+
+    def _flush(self, now: float) -> None:
         assert self._journal is not None and self._pending is not None
-        now = time.time()
         if self._phase == _MOVE:
             self._pending.append((MOVE, self._want, 0, self._at, now))
         else:
-            self._pending.append((DONE, 0, self._code, self._at, now))
+            self._pending.append((DONE, 0, self._end, self._at, now))
         self._journal.write(self._pending)
         self._pending.clear()
         if self._phase == _DONE:
@@ -733,9 +938,11 @@ class Mission:
         ag = self._ag
         n = int(ag.ctl[0])
         raw = RawTrace(ag.path[:n].copy(), ag.kinds[:n].copy(), self._code, dict(self._stats))
-        return build_result(
+        res = build_result(
             g, s.start, s.planner, s.params, raw, self._seconds, sensor=self._sens, motion=s.motion
         )
+        why = _WHY.get(self._end)
+        return res if why is None else dataclasses.replace(res, status=why)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -854,6 +1061,11 @@ class Mission:
                 raise JournalError(f"journal {p} disagrees: {why}")
         m = cls.__new__(cls)
         m._open(setup)
+        began = contents.mission.get("began")
+        if isinstance(began, (int, float)) and not isinstance(began, bool):
+            m._began = float(began)  # the clock goes on from the mission's beginning
+        elif setup.max_seconds is not None:
+            raise JournalError(f"journal {p}: its mission parameters are damaged (no began)")
         try:
             m._replay(contents.events)
         except GridcoverError as e:
@@ -878,12 +1090,13 @@ class Mission:
                 if missing:
                     raise GridcoverError(f"record {ev.seq}: readings missing for {missing[0]}")
                 self._step()
+                self._budgets(ev.t)  # the time the decision was taken at, as journalled
                 if ev.kind == MOVE and (self._phase != _MOVE or self._want != ev.cell):
                     raise GridcoverError(
                         f"record {ev.seq} moves to {divmod(ev.cell, w)}, the planner to "
                         f"{self.pending}"
                     )
-                if ev.kind == DONE and (self._phase != _DONE or self._code != ev.value):
+                if ev.kind == DONE and (self._phase != _DONE or self._end != ev.value):
                     raise GridcoverError(f"record {ev.seq} ends the mission, the planner does not")
 
 
@@ -935,8 +1148,10 @@ def record(path: str | Path) -> tuple[Mission, list[RecordRow]]:
         blocked = {int(r) * w + int(c) for r, c in res.blocked.tolist()}
         if res.status == "complete":
             why_default = "out of reach: in view of no cell the robot can reach"
-        elif res.status == "budget_exhausted":
+        elif res.status in ("budget_exhausted", "budget"):
             why_default = "not reached: the move budget ran out"
+        elif res.status == "battery_return":
+            why_default = "not reached: the battery was needed for the way back"
         else:
             why_default = f"not reached: the planner's run ended {res.status}"
     rows = []
