@@ -244,3 +244,36 @@ def test_bad_budgets(kw: dict[str, Any], what: str) -> None:
     with pytest.raises(InvalidParameterError, match=what) as e:
         Mission(GRID.shape, START, "tracc", **kw)
     assert "\n" not in str(e.value)
+
+
+def test_drive_takes_the_budgets(tmp_path: Path) -> None:
+    """`gridcover drive --battery M` over the JSON-lines protocol: at most M moves, back on
+    the start, done with status battery_return (the robot here reads an empty field)."""
+    import json
+    import subprocess
+    import sys
+
+    cmd = [sys.executable, "-m", "gridcover", "drive", "--shape", "6,9", "--start", "0,0",
+           "--battery", "14"]  # fmt: skip
+    p = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert p.stdin is not None and p.stdout is not None
+    at, moves, done = (0, 0), 0, None
+    for line in p.stdout:
+        msg = json.loads(line)
+        if "sense" in msg:
+            p.stdin.write(json.dumps({"readings": [[r, c, False] for r, c in msg["sense"]]}))
+        elif "move" in msg:
+            at, moves = tuple(msg["move"]), moves + 1
+            p.stdin.write(json.dumps({"arrived": msg["move"]}))
+        elif "done" in msg:
+            done = msg["done"]
+            break
+        else:
+            continue
+        p.stdin.write("\n")
+        p.stdin.flush()
+    p.stdin.close()
+    p.stdout.close()
+    assert p.wait(60) == 0
+    assert done is not None and done["status"] == "battery_return"
+    assert moves <= 14 and at == (0, 0)

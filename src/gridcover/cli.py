@@ -1076,6 +1076,17 @@ def _map_masks(grid: Grid, walls: bool) -> dict[str, Any]:
     help="Take the MAP's obstacles as known walls (never asked for), or only its frame and "
     "outside cells.",
 )
+@click.option("--max-moves", type=int, metavar="N", help="Stop after N moves (status budget).")
+@click.option(
+    "--max-seconds", type=float, metavar="S", help="Stop after S seconds (status budget)."
+)
+@click.option(
+    "--battery",
+    type=int,
+    metavar="MOVES",
+    help="At most MOVES moves in all, ending on the start: the mission turns back in time "
+    "(status battery_return).",
+)
 def drive(
     map_path: str | None,
     shape: str | None,
@@ -1088,6 +1099,9 @@ def drive(
     journal: str | None,
     durable: bool,
     walls: bool,
+    max_moves: int | None,
+    max_seconds: float | None,
+    battery: int | None,
 ) -> None:
     """Run a coverage mission for a robot over JSON lines (docs/mission.md).
 
@@ -1131,6 +1145,9 @@ def drive(
         sensor=sensor,
         motion=motion if motion is not None else 4,
         durable=durable,
+        max_moves=max_moves,
+        max_seconds=max_seconds,
+        battery=battery,
         **masks,
     )
     _drive_loop(m, _Robot(grid), resumed=False)

@@ -8,7 +8,8 @@ JSON contract ``gridcover.result/1`` (documented in ``docs/formats.md``)::
      "end_point": [r, c] | null,
      "path": [[r, c], ...], "step_kinds": [k, ...],
      "obstacles_found": [[r, c], ...], "unsensed": [[r, c], ...], "blocked": [[r, c], ...],
-     "status": "complete" | "incomplete" | "budget_exhausted" | "illegal_move",
+     "status": "complete" | "incomplete" | "budget_exhausted" | "illegal_move"
+               | "budget" | "battery_return",
      "metrics": {...}}
 """
 
@@ -30,7 +31,16 @@ from gridcover.trace import RUN_BUDGET, RUN_ILLEGAL, RUN_PAUSE, RawTrace
 __all__ = ["SCHEMA", "STATUSES", "CoverageResult", "build_result", "read_result"]
 
 SCHEMA = "gridcover.result/1"
-STATUSES = ("complete", "incomplete", "budget_exhausted", "illegal_move")
+#: ``budget`` and ``battery_return``: a :class:`~gridcover.mission.Mission` stopped by its
+#: move or time budget, or turned back to the start by its battery
+STATUSES = (
+    "complete",
+    "incomplete",
+    "budget_exhausted",
+    "illegal_move",
+    "budget",
+    "battery_return",
+)
 RESULT_SUFFIXES = (".json", ".npz")  #: the result files write_json / write_npz make
 
 
@@ -61,7 +71,8 @@ class CoverageResult:
     status
         ``complete`` (every sensable cell sensed), ``incomplete``, ``budget_exhausted`` or
         ``illegal_move`` (the planner tried a move the simulator refused; the trace stops
-        there).
+        there); a mission's also ``budget`` (its move or time budget spent) or
+        ``battery_return`` (turned back to the start by its battery).
     metrics
         See :mod:`gridcover.metrics`.
     stats
