@@ -12,10 +12,7 @@ import json
 import os
 import shutil
 import socket
-import subprocess
-import sys
 import threading
-import time
 import urllib.error
 import urllib.request
 from pathlib import Path
@@ -26,6 +23,7 @@ import pytest
 import gridcover
 import gridcover.generate
 import gridcover.io
+from sim_server import running_server
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).parent / "data"
@@ -43,43 +41,8 @@ def _need(what: str) -> None:
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
     out = tmp_path_factory.mktemp("sim") / "server.log"
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    log = open(out, "wb")  # noqa: SIM115 - closed below, after the server
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "gridcover", "sim", "--port", str(port), "--no-browser"],
-        stdout=log,
-        stderr=subprocess.STDOUT,
-    )
-    url = f"http://127.0.0.1:{port}/"
-    try:
-        # the workers compile every planner's kernels first (a minute on a cold numba cache):
-        # wait for /api/health to say so, with a generous bound, so that each test's own
-        # time-outs count only its runs
-        t0 = time.monotonic()
-        while True:
-            try:
-                with urllib.request.urlopen(url + "api/health", timeout=2) as r:
-                    if json.loads(r.read())["ready"]:
-                        break
-            except (urllib.error.URLError, OSError):
-                pass
-            if proc.poll() is not None:
-                pytest.fail(f"gridcover sim exited: {out.read_text()}")
-            if time.monotonic() - t0 > READY_WITHIN:
-                pytest.fail(f"gridcover sim's workers were not ready in {READY_WITHIN:g} s")
-            time.sleep(0.1)
-        yield url
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(5)
-        log.close()
+    with running_server(out, READY_WITHIN) as (url, _pid):
+        yield url + "/"
 
 
 @pytest.fixture(scope="module")

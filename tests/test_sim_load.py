@@ -14,9 +14,6 @@ from __future__ import annotations
 import asyncio
 import base64
 import json
-import socket
-import subprocess
-import sys
 import threading
 import time
 import urllib.error
@@ -30,6 +27,7 @@ import numpy as np
 import pytest
 
 import gridcover.generate
+from sim_server import running_server
 
 Body = dict[str, Any] | None
 REQUESTS = 200
@@ -68,39 +66,8 @@ def _get(url: str, timeout: float = 2.0) -> Any:
 @pytest.fixture(scope="module")
 def server(tmp_path_factory: pytest.TempPathFactory) -> Any:
     log_path = tmp_path_factory.mktemp("simload") / "server.log"
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    log = open(log_path, "wb")  # noqa: SIM115 - closed below, after the server
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "gridcover", "sim", "--port", str(port), "--no-browser"],
-        stdout=log,
-        stderr=subprocess.STDOUT,
-    )
-    url = f"http://127.0.0.1:{port}"
-    try:
-        t0 = time.monotonic()
-        while True:
-            if proc.poll() is not None:
-                pytest.fail(f"gridcover sim exited: {log_path.read_text()}")
-            try:
-                if _get(url + "/api/health")["ready"]:
-                    break
-            except (urllib.error.URLError, OSError):
-                pass
-            if time.monotonic() - t0 > READY_WITHIN:
-                pytest.fail(f"the workers were not ready within {READY_WITHIN:g} s")
-            time.sleep(0.2)
-        yield url, proc.pid
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(5)
-        log.close()
+    with running_server(log_path, READY_WITHIN) as (url, pid):
+        yield url, pid
 
 
 def _field(seed: int) -> dict[str, Any]:
