@@ -59,6 +59,7 @@ __all__ = [
     "drive",
     "footprint_cell",
     "footprint_size",
+    "footprint_unsensed",
     "grant",
     "grow",
     "here",
@@ -192,6 +193,27 @@ def known_hidden(ag: Agent, r: int, c: int, q: int) -> bool:
     """Whether the knowledge already shows an obstacle on the ray of footprint offset ``q``
     from ``(r, c)`` (always false without line of sight)."""
     return line_of_sight(ag) and ray_blocked(ag.know, ag.h, ag.w, r, c, ag.ctl, CTL_SIZE, q)
+
+
+@jit_noalloc
+def footprint_unsensed(ag: Agent, r: int, c: int, unreachable: bool, first: bool) -> int:
+    """How many cells of the footprint at ``(r, c)`` are unknown (with ``unreachable``: or
+    marked unreachable) and not known to be out of sight (:func:`known_hidden`); with
+    ``first``, 1 at the first such cell (0: none)."""
+    know = ag.know
+    k = 0
+    for q in range(footprint_size(ag)):
+        j = footprint_cell(ag, r, c, q)
+        if j < 0:
+            continue
+        kj = know[j]
+        if (kj == _UNKNOWN or (unreachable and kj == K.UNREACHABLE)) and not known_hidden(
+            ag, r, c, q
+        ):
+            k += 1
+            if first:
+                return k
+    return k
 
 
 @jit_noalloc

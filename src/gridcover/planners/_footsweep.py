@@ -29,8 +29,8 @@ from gridcover.sim import (
     Kernel,
     footprint_cell,
     footprint_size,
+    footprint_unsensed,
     here,
-    known_hidden,
     plan_walk,
     walk,
     walking,
@@ -64,14 +64,7 @@ def _init(h: int, w: int, start: int, params: dict[str, Any]) -> SweepState:
 def _worth(ag: Agent, i: int, r: int, c: int) -> bool:
     """Whether the footprint of cell ``i`` (row ``r``, column ``c``) holds a cell not sensed
     yet that may be in view from it."""
-    for q in range(footprint_size(ag)):
-        j = footprint_cell(ag, r, c, q)
-        if j < 0:
-            continue
-        kj = ag.know[j]
-        if (kj == _UNKNOWN or kj == _UNREACHABLE) and not known_hidden(ag, r, c, q):
-            return True
-    return False
+    return footprint_unsensed(ag, r, c, True, True) > 0
 
 
 @jit_noalloc

@@ -64,10 +64,8 @@ from gridcover.planners._search.scratch import dag_walk, mark_unreachable, new_b
 from gridcover.sim import (
     Agent,
     Kernel,
-    footprint_cell,
-    footprint_size,
+    footprint_unsensed,
     here,
-    known_hidden,
     plan_walk,
     step,
     walk,
@@ -135,17 +133,10 @@ def _fgain(ag: Agent, wide: bool, i: int) -> int:
     """Unknown cells in the footprint of the run's sensor at ``i`` (``wide``: a sensor other
     than the cross, whose footprint comes from the agent's table; line of sight as far as
     the knowledge shows it), else :func:`_gain`."""
-    know = ag.know
     if not wide:
-        return _gain(know, ag.h, ag.w, i)
+        return _gain(ag.know, ag.h, ag.w, i)
     r = i // ag.w
-    c = i - r * ag.w
-    k = 0
-    for q in range(footprint_size(ag)):
-        j = footprint_cell(ag, r, c, q)
-        if j >= 0 and know[j] == _UNKNOWN and not known_hidden(ag, r, c, q):
-            k += 1
-    return k
+    return footprint_unsensed(ag, r, i - r * ag.w, False, False)
 
 
 @jit_noalloc
