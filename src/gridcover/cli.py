@@ -17,7 +17,7 @@ from typing import Any
 
 import click
 
-from gridcover.errors import GridcoverError, InvalidParameterError
+from gridcover.errors import GridcoverError, InvalidParameterError, MissingExtraError
 from gridcover.grid import Grid, parse_cell
 
 __all__ = ["main"]
@@ -818,7 +818,10 @@ def sim(map_path: str | None, port: int, host: str, no_browser: bool) -> None:
 
     Serves a local page (docs/sim.md) and opens it; MAP, if given, is the field it opens with.
     """
-    from gridcover.web import serve
+    try:
+        from gridcover.web import serve
+    except ModuleNotFoundError as e:  # the web extra: starlette, uvicorn, python-multipart
+        raise MissingExtraError("web", "gridcover sim", e.name) from None
 
     grid = _load(map_path, None)[0] if map_path else None
     serve(grid, host=host, port=port, open_browser=not no_browser)

@@ -12,6 +12,7 @@ __all__ = [
     "InvalidStartError",
     "MapFormatError",
     "MapTooLargeError",
+    "MissingExtraError",
     "PlannerContractError",
     "UnknownPlannerError",
     "UnknownScenarioError",
@@ -54,6 +55,21 @@ class UnknownScenarioError(GridcoverError, KeyError):
 
 class InvalidParameterError(GridcoverError, ValueError):
     """A planner parameter with an unknown name or a value out of its declared range."""
+
+
+class MissingExtraError(GridcoverError, ImportError):
+    """A feature whose optional dependencies (a pip extra) are not installed.
+
+    >>> str(MissingExtraError("web", "gridcover sim", "starlette"))
+    "gridcover sim needs the 'web' extra (starlette is not installed): pip install 'gridcover[web]'"
+    """
+
+    def __init__(self, extra: str, feature: str, missing: str | None = None) -> None:
+        why = f" ({missing} is not installed)" if missing else ""
+        super().__init__(
+            f"{feature} needs the '{extra}' extra{why}: pip install 'gridcover[{extra}]'"
+        )
+        self.extra = extra
 
 
 class PlannerContractError(GridcoverError):
