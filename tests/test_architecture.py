@@ -61,6 +61,8 @@ RULES: dict[str, set[str]] = {
         "__init__", "bench", "errors", "generate", "grid", "metrics", "planners.__init__",
     },
     "reproduce": {"__init__", "generate", "metrics", "planners.__init__", "planners.registry"},
+    "gym": {"bench.maps", "errors", "grid", "io", "knowledge", "metrics", "mission", "motion",
+            "planners.registry", "sensors", "sim", "trace"},
     "web": {"__init__", "api", "errors", "generate", "grid", "io", "planners.__init__",
             "planners.registry", "result", "scenarios", "web"},
     "cli": {"*"},
