@@ -5,7 +5,20 @@ Every run goes through the same :func:`gridcover.cover` simulator and
 ``DIR/results.csv`` has one row per run, the schema in its first column
 (:data:`BENCH_SCHEMA`); rows are appended as runs finish, so an interrupted bench loses
 nothing, and a rerun skips every (map, planner, params, start) already in the file. A file
-of another schema is refused with a message, not appended to.
+of another schema is refused with a message, not appended to. A last line cut short (the
+bench killed while writing it) is dropped before anything is appended, and a run is written
+at most once, however often a Dask worker that died ran it. At the end the file is put in
+the runs' order (the old rows, then the new ones in the order of the sweep) and replaced
+atomically, so ``--jobs N`` and ``--scheduler`` write the file ``--jobs 1`` writes, the
+timings aside.
+
+**Dask.** With ``scheduler``, the bench connects to that Dask scheduler first (a one-line
+error if Dask is not installed, the address is wrong, or nothing answers within Dask's
+``distributed.comm.timeouts.connect``), submits every run, and writes each row as its
+result comes back. A run on a worker that dies is run again elsewhere by Dask; a run
+that fails (or kills workers repeatedly) leaves the others to finish and is named in the
+error at the end: a rerun retries what is missing. Map files are read by the workers, at
+the path given, so they must see the same files (``gen:`` maps need nothing).
 
 **Timing.** Before it times a planner, each worker process (or Dask worker) calls
 :func:`gridcover.api.warmup` for it — and runs it once with the parameter set, if any — so
@@ -32,10 +45,12 @@ import os
 import statistics
 import threading
 import time
-from collections.abc import Callable
+import uuid
+from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gridcover.bench import pictures
 from gridcover.bench.maps import MapSpec, expand_maps, load_spec, starts_for
@@ -43,6 +58,9 @@ from gridcover.bench.report import write_report
 from gridcover.errors import GridcoverError
 from gridcover.grid import Grid
 from gridcover.metrics import sensing_bound
+
+if TYPE_CHECKING:
+    from distributed import Client
 
 __all__ = ["BENCH_SCHEMA", "COLUMNS", "MODEL_KEYS", "bench", "supports"]
 
@@ -384,56 +402,108 @@ def bench(
         raise GridcoverError(f"repeat must be at least 1, got {repeat}")
     for p in planners:
         get_planner(p)
-    outdir = Path(out)
-    outdir.mkdir(parents=True, exist_ok=True)
-    csv_path = outdir / "results.csv"
-    data_dir = outdir / pictures.DATA_DIR
-    old = _read_old(csv_path)
-    done = {_key(r) for r in old}
-    specs = expand_maps(maps)
-    todo: list[Task] = []
-    firsts: set[tuple[str, str]] = set()  # (map, start): the runs the pictures show
-    for spec in specs:
-        grid = load_spec(spec)
-        for k, s in enumerate(starts_for(grid, starts, spec.id)):
-            where = f"{s[0]},{s[1]}"
-            if k == 0:
-                firsts.add((spec.id, where))
-            for planner in planners:
-                for ps in _param_sets(planner, params or {}):
-                    if (spec.id, planner, json.dumps(ps, sort_keys=True), where) not in done:
-                        todo.append((spec, planner, ps, s, k == 0, repeat))
-    _backfill(data_dir, [r for r in old if (r["map"], r["start"]) in firsts])
-    new_file = not csv_path.exists() or csv_path.stat().st_size == 0
-    total = len(todo)
-    with open(csv_path, "a", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=COLUMNS)
-        if new_file:
-            writer.writeheader()
-        finished = 0
+    with ExitStack() as stack:
+        # the scheduler first: a wrong address fails before any file is touched
+        client = stack.enter_context(_dask_client(scheduler)) if scheduler else None
+        outdir = Path(out)
+        outdir.mkdir(parents=True, exist_ok=True)
+        csv_path = outdir / "results.csv"
+        data_dir = outdir / pictures.DATA_DIR
+        _drop_torn_line(csv_path)
+        old = _read_old(csv_path)
+        done = {_key(r) for r in old}
+        specs = expand_maps(maps)
+        todo: list[Task] = []
+        firsts: set[tuple[str, str]] = set()  # (map, start): the runs the pictures show
+        for spec in specs:
+            grid = load_spec(spec)
+            for k, s in enumerate(starts_for(grid, starts, spec.id)):
+                where = f"{s[0]},{s[1]}"
+                if k == 0:
+                    firsts.add((spec.id, where))
+                for planner in planners:
+                    for ps in _param_sets(planner, params or {}):
+                        key = (spec.id, planner, json.dumps(ps, sort_keys=True), where)
+                        if key not in done:  # done, or already in the sweep (a map given twice)
+                            done.add(key)
+                            todo.append((spec, planner, ps, s, k == 0, repeat))
+        order = {_key(r): n for n, r in enumerate(old)}
+        for t in todo:
+            order.setdefault(_task_key(t), len(order))
+        _backfill(data_dir, [r for r in old if (r["map"], r["start"]) in firsts])
+        new_file = not csv_path.exists() or csv_path.stat().st_size == 0
+        total = len(todo)
+        with open(csv_path, "a", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=COLUMNS)
+            if new_file:
+                writer.writeheader()
+            written: set[pictures.Key] = set()
 
-        def record(outcome: Outcome) -> None:
-            nonlocal finished
-            row, picture = outcome
-            if picture is not None:  # the path file first: a row never lacks its picture
-                _save_picture(data_dir, row, picture)
-            writer.writerow(row)
-            f.flush()
-            finished += 1
+            def record(outcome: Outcome) -> None:
+                row, picture = outcome
+                if _key(row) in written:  # a run Dask ran twice: its row is in the file
+                    return
+                if picture is not None:  # the path file first: a row never lacks its picture
+                    _save_picture(data_dir, row, picture)
+                writer.writerow(row)
+                f.flush()
+                written.add(_key(row))
+                if progress:
+                    progress(len(written), total)
+
             if progress:
-                progress(finished, total)
-
-        if progress:
-            progress(0, total)
-        if scheduler:
-            _run_dask(scheduler, todo, record)
-        elif (jobs or os.cpu_count() or 1) <= 1 or total <= 1:
-            for t in todo:
-                record(_run_one(*t))
-        else:
-            _run_pool(jobs or os.cpu_count() or 1, todo, record)
+                progress(0, total)
+            if client is not None:
+                _run_dask(client, todo, record)
+            elif (jobs or os.cpu_count() or 1) <= 1 or total <= 1:
+                for t in todo:
+                    record(_run_one(*t))
+            else:
+                _run_pool(jobs or os.cpu_count() or 1, todo, record)
+    _put_in_order(csv_path, order)
     write_report(csv_path, outdir)
     return csv_path
+
+
+def _task_key(t: Task) -> pictures.Key:
+    spec, planner, ps, s = t[0], t[1], t[2], t[3]
+    return (spec.id, planner, json.dumps(ps, sort_keys=True), f"{s[0]},{s[1]}")
+
+
+def _drop_torn_line(csv_path: Path) -> None:
+    """Cut a last line that does not end in a newline: a row the bench was killed writing
+    (rows are written whole, each ending in one)."""
+    if not csv_path.exists():
+        return
+    with open(csv_path, "rb+") as f:
+        f.seek(0, os.SEEK_END)
+        size = f.tell()
+        if size == 0:
+            return
+        f.seek(size - 1)
+        if f.read(1) == b"\n":
+            return
+        f.seek(0)
+        data = f.read()
+        f.truncate(data.rfind(b"\n") + 1)
+
+
+def _put_in_order(csv_path: Path, order: dict[pictures.Key, int]) -> None:
+    """Rewrite ``csv_path`` with its rows in ``order`` (the old rows, then the sweep's), by
+    a new file moved over it: whatever order the runs finished in, the same file."""
+    with open(csv_path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    ranked = sorted(rows, key=lambda r: order.get(_key(r), len(order)))
+    if ranked == rows:
+        return
+    tmp = csv_path.with_name(f".{csv_path.name}.{os.getpid()}.tmp")
+    with open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=COLUMNS)
+        writer.writeheader()
+        writer.writerows(ranked)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, csv_path)
 
 
 def _run_pool(jobs: int, tasks: list[Task], record: Callable[[Outcome], None]) -> None:
@@ -451,12 +521,77 @@ def _run_pool(jobs: int, tasks: list[Task], record: Callable[[Outcome], None]) -
                     pending.add(pool.submit(_run_one, *nxt))
 
 
-def _run_dask(address: str, tasks: list[Task], record: Callable[[Outcome], None]) -> None:
+DASK_MISSING = "--scheduler needs Dask: pip install 'gridcover[dask]'"
+
+
+@contextmanager
+def _dask_client(address: str) -> Iterator[Client]:
+    """A Dask client of the scheduler at ``address``, or a one-line error: Dask is not
+    installed, the address is malformed, or no Dask scheduler answers there within Dask's
+    connect timeout (``distributed.comm.timeouts.connect``, 30 s unless configured)."""
     try:
-        from dask.distributed import Client, as_completed
+        import asyncio
+
+        import dask
+        from dask.utils import parse_timedelta
+        from distributed import Client
+        from distributed.core import rpc
     except ImportError:
-        raise GridcoverError("--scheduler needs Dask: pip install 'dask[distributed]'") from None
-    with Client(address) as client:
-        futures = [client.submit(_run_one, *t, pure=False) for t in tasks]
-        for fut in as_completed(futures):
-            record(fut.result())
+        raise GridcoverError(DASK_MISSING) from None
+    wait_s = parse_timedelta(dask.config.get("distributed.comm.timeouts.connect"), "s")
+
+    async def identity() -> dict[str, Any]:
+        async with rpc(address, timeout=wait_s) as scheduler:  # type: ignore[no-untyped-call]
+            out: dict[str, Any] = await asyncio.wait_for(scheduler.identity(), wait_s)
+            return out
+
+    # asked first, through a plain connection: a Client that fails to connect is slow to
+    # close and complains on stderr when collected
+    try:
+        who = asyncio.run(identity())
+    except ValueError as e:  # a malformed address: no port, an unknown scheme
+        raise GridcoverError(f"--scheduler {address}: {e}") from None
+    except (TimeoutError, OSError):
+        raise GridcoverError(
+            f"--scheduler {address}: no Dask scheduler answered within {wait_s:g} s "
+            "(is `dask scheduler` running there? DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT "
+            "sets the wait)"
+        ) from None
+    if who.get("type") != "Scheduler":
+        raise GridcoverError(
+            f"--scheduler {address}: that is a Dask {who.get('type', 'server')}, not the "
+            "scheduler (`dask scheduler` prints the scheduler's address)"
+        )
+    with Client(address, set_as_default=False) as client:  # type: ignore[no-untyped-call]
+        yield client
+
+
+def _run_dask(client: Client, tasks: list[Task], record: Callable[[Outcome], None]) -> None:
+    """Every task on the cluster; each row recorded as its result arrives. A failed run
+    does not stop the others; the failures are one error at the end."""
+    from distributed import as_completed
+
+    futures = {
+        # a key Dask's dashboard groups by planner; unique, so no two benches share a result
+        client.submit(_run_one, *t, key=f"{t[1]}-{uuid.uuid4().hex}", pure=False): t
+        for t in tasks
+    }
+    failed: list[tuple[Task, BaseException]] = []
+    for fut in as_completed(futures, loop=client.loop):  # type: ignore[no-untyped-call]
+        task = futures.pop(fut)  # released once recorded: a worker that dies later then
+        try:  # holds no finished result that Dask would compute again
+            outcome = fut.result()
+        except Exception as e:  # the run raised, or killed allowed-failures workers
+            failed.append((task, e))
+            continue
+        finally:
+            fut.release()
+        record(outcome)
+    if failed:
+        (spec, planner, ps, s, _, _), err = failed[0]
+        what = f"{planner}{' ' + json.dumps(ps) if ps else ''} on {spec.id} from {s[0]},{s[1]}"
+        raise GridcoverError(
+            f"{len(failed)} of {len(tasks)} runs failed on the Dask cluster (first: {what}: "
+            f"{type(err).__name__}: {err}); the others are in results.csv, a rerun retries "
+            "the rest"
+        )
