@@ -44,6 +44,7 @@ RULES: dict[str, set[str]] = {
             "sensors", "sim"},
     "faults": {"errors", "grid", "mission", "result", "sensors"},
     "io": {"errors", "grid", "io", "route"},
+    "io.rosbag": {"errors", "grid", "io", "journal", "route", "sensors", "verify"},
     "journal": {"errors"},
     "mission": {"engine", "errors", "grid", "journal", "knowledge", "motion",
                 "planners._footsweep", "planners._search", "planners.registry", "result",

@@ -377,7 +377,8 @@ def cli() -> None:
     "--speed",
     type=float,
     metavar="M/S",
-    help="Estimate the route's time at this speed (cells/s on maps without a resolution).",
+    help="Estimate the route's time at this speed (cells/s on maps without a resolution); "
+    "with --rosbag, the speed the poses are stamped at (default 0.5).",
 )
 @click.option(
     "--turn-time",
@@ -385,6 +386,20 @@ def cli() -> None:
     metavar="SECONDS",
     help="With --speed: seconds a 90-degree turn takes; a U-turn counts 2 (default 0).",
 )
+@click.option(
+    "--rosbag",
+    "rosbag_out",
+    metavar="DIR",
+    help="Write a ROS 2 bag (rosbag2, MCAP): /map, /coverage/pose, /coverage/known, "
+    "/coverage/path (docs/ros.md; needs gridcover[ros]).",
+)
+@click.option(
+    "--known-every",
+    type=click.IntRange(min=1),
+    metavar="K",
+    help="With --rosbag: a /coverage/known message every K path cells (default: ~100 in all).",
+)
+@click.option("--overwrite", is_flag=True, help="With --rosbag: replace a bag already in DIR.")
 @click.option(
     "--json",
     "json_out",
@@ -437,6 +452,9 @@ def run(
     geo_origin: str | None,
     speed: float | None,
     turn_time: float | None,
+    rosbag_out: str | None,
+    known_every: int | None,
+    overwrite: bool,
     json_out: str | None,
     out_file: str | None,
     plot_out: str | None,
@@ -479,6 +497,14 @@ def run(
         raise GridcoverError(f"--waypoints {waypoints_out}: the name must end in {_one_of(named)}")
     wopts = waypoint_options(waypoints_out, waypoints_mode, waypoint_spacing, frame_id, geo_origin)
     check_speed(speed, turn_time)
+    if rosbag_out is None and (known_every is not None or overwrite):
+        raise GridcoverError(
+            f"{'--overwrite' if overwrite else '--known-every'} needs --rosbag DIR"
+        )
+    if rosbag_out is not None:
+        from gridcover.io.rosbag import check_rosbag_dir
+
+        check_rosbag_dir(rosbag_out, overwrite=overwrite)
     _check_inputs(
         map_path,
         overlay_out,
@@ -544,6 +570,18 @@ def run(
         echo(f"wrote {waypoints_out} ({n} waypoints, {wopts.mode} mode)")
         if waypoints_out.lower().endswith((".yaml", ".yml")):
             _note_arg_limit(waypoints_out, wopts.mode)
+    if rosbag_out:
+        from gridcover.io.rosbag import DEFAULT_SPEED, write_rosbag
+
+        bag = write_rosbag(
+            rosbag_out,
+            result,
+            speed=speed or DEFAULT_SPEED,
+            known_every=known_every,
+            overwrite=overwrite,
+            frame_id=wopts.frame_id if wopts else "map",
+        )
+        echo(bag.describe())
     if overlay_out:
         from gridcover.viz.overlay import plot_overlay
 
@@ -1203,8 +1241,21 @@ def resume_cmd(
 @click.option("--csv", "csv_out", metavar="FILE.csv", help="Write a row per cell of the area.")
 @click.option("--geojson", "geojson_out", metavar="FILE.geojson", help="Write a point per cell.")
 @click.option("--map", "map_path", metavar="MAP", help="Give the cells in the map's world frame.")
+@click.option(
+    "--rosbag",
+    "rosbag_out",
+    metavar="DIR",
+    help="Write the mission as a ROS 2 bag (rosbag2, MCAP), stamped with the journal's times "
+    "(docs/ros.md; needs gridcover[ros]).",
+)
+@click.option("--overwrite", is_flag=True, help="With --rosbag: replace a bag already in DIR.")
 def record_cmd(
-    journal_path: str, csv_out: str | None, geojson_out: str | None, map_path: str | None
+    journal_path: str,
+    csv_out: str | None,
+    geojson_out: str | None,
+    map_path: str | None,
+    rosbag_out: str | None,
+    overwrite: bool,
 ) -> None:
     """Write the record of the mission journalled in MISSION.db (which is only read): every
     cell of the area scanned, with the time it was first read and from where; every obstacle
@@ -1222,6 +1273,12 @@ def record_cmd(
     from gridcover.mission import record
 
     _check_inputs(None, None, {"--csv": csv_out, "--geojson": geojson_out})
+    if rosbag_out is None and overwrite:
+        raise GridcoverError("--overwrite needs --rosbag DIR")
+    if rosbag_out is not None:
+        from gridcover.io.rosbag import check_rosbag_dir
+
+        check_rosbag_dir(rosbag_out, overwrite=overwrite)
     m, rows = record(journal_path)
     frame = Grid(np.zeros(m.shape, np.uint8)) if map_path is None else _load(map_path, None)[0]
     if frame.shape != m.shape:
@@ -1271,6 +1328,26 @@ def record_cmd(
         with open(geojson_out, "w", encoding="utf-8") as f:
             json.dump({"type": "FeatureCollection", "features": features}, f)
             f.write("\n")
+    if rosbag_out:
+        from gridcover.io.rosbag import write_mission_rosbag
+        from gridcover.journal import read as read_journal
+
+        in_area = np.zeros(m.shape, bool)
+        walls = np.zeros(m.shape, bool)
+        for r in rows:
+            in_area[r.row, r.col] = True
+            walls[r.row, r.col] = r.source == "map"
+        bag = write_mission_rosbag(
+            rosbag_out,
+            m.path,
+            read_journal(journal_path).events,
+            m.shape,
+            grid=None if map_path is None else frame,
+            outside=~in_area,
+            walls=walls,
+            overwrite=overwrite,
+        )
+        click.echo(bag.describe())
     counts = collections.Counter(r.status for r in rows)
     state = "done" if m.done else "not finished"
     click.echo(
