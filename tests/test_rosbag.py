@@ -318,7 +318,9 @@ def test_without_rosbags_the_error_names_the_extra(capsys, tmp_path, monkeypatch
 # --- a journalled mission: gridcover record MISSION.db --rosbag DIR ----------------------
 
 
-def _mission(j: Path, g, steps: int | None = None):
+def _mission(j: Path, g, steps: int | None = None, fail_at: int | None = None):
+    """A mission on ``g`` journalled at ``j``: to its end or for ``steps`` steps; the move
+    of step ``fail_at`` fails (the robot cannot get there)."""
     from gridcover.mission import Mission
 
     m = Mission(g.shape, g.default_start(), journal=j, outside=g.cells == OUTSIDE)
@@ -327,20 +329,20 @@ def _mission(j: Path, g, steps: int | None = None):
         m.observe({c: bool(g.cells[c] == OBSTACLE) for c in m.to_sense()})
         nxt = m.next_move()
         if nxt is not None:
-            m.arrived(nxt)
+            m.failed(nxt) if k == fail_at else m.arrived(nxt)
         k += 1
     m.close()
     return m
 
 
-@pytest.mark.parametrize("steps", [None, 20])
-def test_a_mission_record_as_a_bag(capsys, tmp_path, steps):
+@pytest.mark.parametrize("steps, fail_at", [(None, None), (20, None), (30, 10)])
+def test_a_mission_record_as_a_bag(capsys, tmp_path, steps, fail_at):
     from gridcover.journal import ARRIVED
     from gridcover.journal import read as read_journal
 
     g = gridcover.io.load_map(DATA / "TenByTen.yaml")
     j = tmp_path / "m.db"
-    m = _mission(j, g, steps)
+    m = _mission(j, g, steps, fail_at)
     path = m.path
     n = len(path)
     ten = str(DATA / "TenByTen.yaml")
@@ -364,16 +366,23 @@ def test_a_mission_record_as_a_bag(capsys, tmp_path, steps):
     assert np.array_equal(
         _grid_array(m_msg), np.select([g.cells == FREE, g.cells == OBSTACLE], [0, 100], -1)
     )
-    # the knowledge: grows, agrees with the map, and ends as the record's rows
+    # the knowledge: grows, agrees with the map (a cell it failed to enter: read free, an
+    # obstacle once the move failed), and ends as the record's rows
+    with (tmp_path / "r.csv").open() as f:
+        rows = list(csv.DictReader(f))
     prev = np.zeros(g.shape, bool)
     full = _grid_array(m_msg)
+    failed = np.zeros(g.shape, bool)
+    for r in rows:
+        failed[int(r["row"]), int(r["col"])] = r["source"] == "failed"
+    history = []
     for _, msg in bag["/coverage/known"]:
         a = _grid_array(msg)
         seen = a != -1
-        assert np.array_equal(a[seen], full[seen]) and not (prev & ~seen).any()
+        assert np.array_equal(a[seen & ~failed], full[seen & ~failed])
+        assert not (prev & ~seen).any()
         prev = seen
-    with (tmp_path / "r.csv").open() as f:
-        rows = list(csv.DictReader(f))
+        history.append(a[failed].tolist())
     last = _grid_array(bag["/coverage/known"][-1][1])
     want = {(int(r["row"]), int(r["col"])): r["status"] for r in rows}
     got = {
@@ -381,6 +390,10 @@ def test_a_mission_record_as_a_bag(capsys, tmp_path, steps):
     }
     assert got == want
     assert np.all(last[g.cells == OUTSIDE] == -1)
+    if fail_at is not None:  # the cell it could not enter: free, then an obstacle from then on
+        assert failed.sum() == 1
+        values = [v for (v,) in history if v != -1]
+        assert values == sorted(values) and values[0] == 0 and values[-1] == 100
 
 
 def test_a_mission_bag_without_a_map_shows_what_it_read(capsys, tmp_path):
