@@ -47,7 +47,7 @@ RULES: dict[str, set[str]] = {
     "io.rosbag": {"errors", "grid", "io", "journal", "route", "sensors", "verify"},
     "journal": {"errors"},
     "mission": {"engine", "errors", "grid", "journal", "knowledge", "motion",
-                "planners._footsweep", "planners._search", "planners.registry", "result",
+                "planners._footsweep", "planners._home", "planners.registry", "result",
                 "sensors", "sim", "trace", "_jit"},
     "route": {"errors", "grid"},
     "scenarios": {"errors", "grid"},

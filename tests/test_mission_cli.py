@@ -349,3 +349,49 @@ def test_resume_checks_the_map_it_is_given(capsys, monkeypatch, tmp_path, walls)
     other = ["--no-walls"] if walls else []
     code, _, err = _drive(capsys, monkeypatch, [], "resume", str(j), "--map", str(TEN), *other)
     assert code == 2 and "walls mask" in err
+
+
+def test_an_empty_journal_is_a_one_line_error_that_says_it_never_started(capsys, tmp_path):
+    """A 0-byte file (what a process killed while making its journal left, before journals
+    were made whole under a temporary name): resume and record refuse it in one line, exit
+    2, and leave it as it was, with no SQLite file beside it."""
+    j = tmp_path / "m.db"
+    j.write_bytes(b"")
+    for cmd in ("resume", "record"):
+        code, out, err = cli(capsys, cmd, str(j))
+        assert code == 2 and out == "", err
+        assert err.count("\n") == 1 and "is empty: its mission never started" in err
+        assert sorted(f.name for f in tmp_path.iterdir()) == ["m.db"] and j.read_bytes() == b""
+
+
+KILLED_IN_CREATE = r"""
+import os, signal, sys
+import gridcover.journal as J
+from gridcover import Mission
+
+def die(*a):  # the process dies the instant before the whole file gets its name
+    os.kill(os.getpid(), signal.SIGKILL)
+
+J.os.link = die
+Mission((3, 4), (0, 0), journal=sys.argv[1])
+"""
+
+
+def test_a_drive_killed_while_making_its_journal_leaves_no_journal(capsys, monkeypatch, tmp_path):
+    """Killed with SIGKILL while making its journal, after the file is written and before
+    it has its name: there is no journal at that name (only the temporary file, a dotted
+    name with ".new"), so `gridcover drive` starts the same mission again on it."""
+    j = tmp_path / "m.db"
+    proc = subprocess.run([sys.executable, "-c", KILLED_IN_CREATE, str(j)], timeout=120)
+    assert proc.returncode == -signal.SIGKILL
+    assert not j.exists()
+    left = [f.name for f in tmp_path.iterdir()]
+    assert len(left) == 1 and left[0].startswith(".m.db.") and left[0].endswith(".new")
+    world = np.zeros((3, 4), np.uint8)
+    world[1, 2] = OBSTACLE
+    robot = _robot_lines(Mission((3, 4), (0, 0)), world)
+    code, msgs, err = _drive(
+        capsys, monkeypatch, robot, "drive", "--shape", "3,4", "--start", "0,0", "--journal", str(j)
+    )
+    assert code == 0 and msgs[-1]["done"]["moves"] == 8, err
+    assert Mission.resume(j).done

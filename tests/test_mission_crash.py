@@ -46,11 +46,15 @@ MISSIONS = [
     ("tracc-plus", "disc:2:los", 5, False, 17),
     ("bsa", "square", 7, True, 16),
 ]
+#: More kill points on other fields, in processes forked from a warmed-up `gridcover`
+#: process (ZYGOTE): the same `gridcover.cli.main` without the interpreter's start-up, so
+#: many more kills in little time, beside the 50 of MISSIONS in the real executable.
+FORKED = [
+    ("tracc", "cross", 11, False, 20),
+    ("tracc-plus", "disc:2:los", 13, False, 20),
+    ("bsa", "square", 17, True, 20),
+]
 SHAPE = (16, 18)
-#: The kill points each mission's process, numbered from 0, is started as the real
-#: `gridcover` executable; the others are forked from a warmed-up `gridcover` process
-#: (ZYGOTE), which runs the same `gridcover.cli.main` without the interpreter's start-up.
-REAL = {0, 1}
 
 #: A process that has imported gridcover and run a small mission of each planner (its
 #: kernels loaded), then forks one child a request: the child takes the pipes passed with
@@ -347,7 +351,7 @@ class Chain:
     with_ghosts: bool
     kills: int
     tmp: Path
-    zygote: Zygote
+    zygote: Zygote | None  # None: every process is the real `gridcover` executable
     log: Counter[str] = field(default_factory=Counter)
     #: seconds from the start of a process to its first line, for real and forked ones
     startup: dict[bool, list[float]] = field(default_factory=lambda: {True: [], False: []})
@@ -359,9 +363,9 @@ class Chain:
         except BaseException as e:  # reported by the test's thread
             self.failures.append(f"{self.planner}: {type(e).__name__}: {e}")
 
-    def _spawn(self, n: int, argv: list[str]) -> Child:
-        err = self.tmp / f"{self.planner}-{n}.err"
-        if n in REAL or n < 0:
+    def _spawn(self, n: int | str, argv: list[str]) -> Child:
+        err = self.tmp / f"{self.planner}-{self.seed}-{n}.err"
+        if self.zygote is None:
             return RealChild(argv, err)
         return self.zygote.spawn(argv, err)
 
@@ -379,33 +383,39 @@ class Chain:
         drive = ["drive", "--shape", f"{SHAPE[0]},{SHAPE[1]}", "--start", f"{s[0]},{s[1]}"]
         drive += ["-p", self.planner, "--sensor", self.sensor]
 
-        # the uninterrupted run, over the same protocol (the real executable)
+        # the uninterrupted run, over the same protocol
         whole = Robot(g.cells, ghosts, rng, s)
         t0 = time.perf_counter()
-        first = self._spawn(-1, [*drive, "--journal", str(self.tmp / f"{self.planner}-u.db")])
+        first = self._spawn("u", [*drive, "--journal", str(self.tmp / f"{self.planner}-u.db")])
         assert not _header(first)["resumed"]
-        self.startup[True].append(time.perf_counter() - t0)
+        boot = time.perf_counter() - t0  # this process's start-up: the "start" kills' span
+        self.startup[first.real].append(boot)
         done_u = whole.talk(first, None)
         first.stdin.close()
         assert first.wait() == 0
         assert done_u is not None and whole.trail == [tuple(c) for c in ref.path.tolist()]
         assert done_u["status"] == ref.status and done_u["moves"] == ref.metrics["moves"]
 
-        # the kill points: "start" ones in resumed processes, the others at the robot's
-        # lines, spread over the run (each leaves room for what a resume asks again)
+        # the kill points: "start" ones in a process's start-up (importing gridcover,
+        # loading the kernels, creating or checking and replaying the journal: up to a
+        # little past the start-up measured above), the others at the robot's lines,
+        # spread over the run (each leaves room for what a resume asks again)
         n_lines = whole.received
-        kinds = [rng.choice(KINDS[:4])] + [rng.choice(KINDS) for _ in range(self.kills - 1)]
+        kinds = [rng.choice(KINDS) for _ in range(self.kills)]
         ats = sorted(rng.sample(range(2, n_lines - 4 * self.kills), self.kills))
+        span = 1.2 * boot
         plan = [
-            Kill(k, at, rng.uniform(0, 0.04 if k == "start" else 0.003), rng.random() < 0.5)
+            Kill(k, at, rng.uniform(0, span if k == "start" else 0.003), rng.random() < 0.5)
             for k, at in zip(kinds, ats, strict=True)
         ]
 
-        j = self.tmp / f"{self.planner}.db"
+        j = self.tmp / f"{self.planner}-{self.seed}.db"
         robot = Robot(g.cells, ghosts, random.Random(rng.random()), s, split=True)
         committed = 0
         for n, kill in enumerate([*plan, None]):
-            resumed = n > 0
+            # a journal there: `gridcover resume` it; none (the first process, or a drive
+            # killed before it made its journal): `gridcover drive` again
+            resumed = j.exists()
             before = read(j) if resumed else None
             argv = (
                 ["resume", str(j), "-p", self.planner] if resumed else [*drive, "--journal", str(j)]
@@ -418,8 +428,13 @@ class Chain:
                 code = child.wait()
                 assert code == -signal.SIGKILL, code
                 self.log["start"] += 1
+                self.log["start of a drive" if not resumed else "start of a resume"] += 1
                 self.log["real" if child.real else "forked"] += 1
-                assert read(j).seq == committed  # a resume writes nothing before it talks
+                if j.exists():  # a journal is whole from its first byte, or not there
+                    assert read(j).seq == committed  # nothing written before the robot talks
+                else:
+                    assert not resumed and committed == 0
+                    self.log["drive killed before its journal existed"] += 1
                 continue
             head = _header(child)
             self.startup[child.real].append(time.perf_counter() - t0)
@@ -466,39 +481,74 @@ class Chain:
         self.log["kills"] = sum(self.log[k] for k in KINDS)
 
 
-def test_gridcover_drive_killed_at_50_random_points_resumes_to_the_uninterrupted_run(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    """Three planners' missions over `gridcover drive`, each killed with SIGKILL at 16-17
-    seeded-random points in the middle of a step and resumed with `gridcover resume` until
-    one runs to the end: the robot drives the uninterrupted run's path (cover()'s, where the
-    robot can enter every free cell), and the journal's result is that run's."""
-    t0 = time.perf_counter()
-    for planner, sensor, seed, *_ in MISSIONS:  # first: the kernels compiled, on the disk
-        _mission_reference(G.rooms(*SHAPE, seed), planner, sensor, frozenset())
-    zygote = Zygote([(p, s) for p, s, *_ in MISSIONS], tmp_path / "zygote.err")
-    chains = [Chain(p, s, seed, gh, k, tmp_path, zygote) for p, s, seed, gh, k in MISSIONS]
-    try:
-        threads = [threading.Thread(target=c.run) for c in chains]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-    finally:
-        zygote.close()
+def _run_chains(
+    missions: list[tuple[str, str, int, bool, int]], tmp: Path, zygote: Zygote | None
+) -> tuple[Counter[str], dict[bool, list[float]]]:
+    """Run the missions' chains side by side (a thread each: the processes of the three
+    run at once), and add up their logs."""
+    chains = [Chain(p, s, seed, gh, k, tmp, zygote) for p, s, seed, gh, k in missions]
+    threads = [threading.Thread(target=c.run) for c in chains]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
     assert not [f for c in chains for f in c.failures], [f for c in chains for f in c.failures]
     total: Counter[str] = Counter()
     for c in chains:
         total.update(c.log)
-    assert total["kills"] == sum(k for *_, k in MISSIONS) == 50
+    assert total["kills"] == sum(k for *_, k in missions)
     assert total["grew"] > 0 and all(total[k] > 0 for k in KINDS)
     ups = {k: [x for c in chains for x in c.startup[k]] for k in (True, False)}
+    return total, ups
+
+
+def _warm_cache() -> None:
+    """The kernels compiled, on the disk, before any process starts."""
+    for planner, sensor, seed, *_ in MISSIONS:
+        _mission_reference(G.rooms(*SHAPE, seed), planner, sensor, frozenset())
+
+
+def test_gridcover_drive_killed_at_50_random_points_resumes_to_the_uninterrupted_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Three planners' missions over the real `gridcover drive` executable, each killed with
+    SIGKILL at 16-17 seeded-random points — in a process's start-up or in the middle of a
+    step — and carried on with `gridcover resume` (or `gridcover drive` again, when it died
+    before its journal existed) until one runs to the end: the robot drives the
+    uninterrupted run's path (cover()'s, where the robot can enter every free cell), and the
+    journal's result is that run's. All 50 kills are of real `gridcover` processes."""
+    t0 = time.perf_counter()
+    _warm_cache()
+    total, ups = _run_chains(MISSIONS, tmp_path, None)
+    assert total["kills"] == total["real"] == 50
+    assert not ups[False]
     with capsys.disabled():  # the figures docs/mission.md gives
         print(
             f"\n[crash] {dict(total)} in {time.perf_counter() - t0:.1f} s; from start to the "
-            f"first line: real {np.median(ups[True]):.2f} s (median of {len(ups[True])}, max "
-            f"{max(ups[True]):.1f}), "
-            f"forked {np.median(ups[False]) * 1000:.0f} ms (median of {len(ups[False])})"
+            f"first line: {np.median(ups[True]):.2f} s (median of {len(ups[True])}, max "
+            f"{max(ups[True]):.1f})"
+        )
+
+
+def test_forked_gridcover_processes_killed_at_60_more_points_resume_to_the_same_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The same on three other fields, with 60 more kills of processes forked from a
+    warmed-up `gridcover` process (the same `gridcover.cli.main`, without the interpreter's
+    start-up): many more kill points for little time."""
+    t0 = time.perf_counter()
+    _warm_cache()
+    zygote = Zygote([(p, s) for p, s, *_ in FORKED], tmp_path / "zygote.err")
+    try:
+        total, ups = _run_chains(FORKED, tmp_path, zygote)
+    finally:
+        zygote.close()
+    assert total["kills"] == total["forked"] == 60
+    with capsys.disabled():
+        print(
+            f"\n[crash, forked] {dict(total)} in {time.perf_counter() - t0:.1f} s; from start "
+            f"to the first line: {np.median(ups[False]) * 1000:.0f} ms (median of "
+            f"{len(ups[False])})"
         )
 
 

@@ -1068,17 +1068,16 @@ def _drive_loop(m: Any, robot: _Robot, resumed: bool) -> None:
             except GridcoverError as e:
                 robot.send({"error": str(e)})
     r = m.result()
-    robot.send(
-        {
-            "done": {
-                "status": r.status,
-                "moves": r.metrics["moves"],
-                "coverage": r.metrics["coverage"],
-                "obstacles_found": int(r.obstacles_found.shape[0]),
-                "unsensed": int(r.unsensed.shape[0]),
-            }
-        }
-    )
+    done: dict[str, Any] = {
+        "status": r.status,
+        "moves": r.metrics["moves"],
+        "coverage": r.metrics["coverage"],
+        "obstacles_found": int(r.obstacles_found.shape[0]),
+        "unsensed": int(r.unsensed.shape[0]),
+    }
+    if m.given_up:  # cells never read (--give-up)
+        done["no_reading"] = [list(c) for c in m.given_up]
+    robot.send({"done": done})
 
 
 def _robot_gone(m: Any) -> None:
@@ -1128,6 +1127,13 @@ def _map_masks(grid: Grid, walls: bool) -> dict[str, Any]:
     help="At most MOVES moves in all, ending on the start: the mission turns back in time "
     "(status battery_return).",
 )
+@click.option(
+    "--give-up",
+    type=int,
+    metavar="N",
+    help="A cell asked for N times and left out of each answer is given up: never entered, "
+    "recorded not scanned (no reading). Default: asked for until it comes.",
+)
 def drive(
     map_path: str | None,
     shape: str | None,
@@ -1143,6 +1149,7 @@ def drive(
     max_moves: int | None,
     max_seconds: float | None,
     battery: int | None,
+    give_up: int | None,
 ) -> None:
     """Run a coverage mission for a robot over JSON lines (docs/mission.md).
 
@@ -1189,6 +1196,7 @@ def drive(
         max_moves=max_moves,
         max_seconds=max_seconds,
         battery=battery,
+        give_up=give_up,
         **masks,
     )
     _drive_loop(m, _Robot(grid), resumed=False)

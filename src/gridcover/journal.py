@@ -10,7 +10,8 @@ with two tables:
 * ``events(seq, kind, cell, value, at, t, crc)`` — one row per reading, move, arrival and
   failed move, in the order they happened: ``kind`` is :data:`READING` (``value`` 1 for an
   obstacle, 0 for free), :data:`MOVE` (a move issued), :data:`ARRIVED` (confirmed),
-  :data:`FAILED` (the robot could not enter it), :data:`DONE` (``value`` the run code);
+  :data:`FAILED` (the robot could not enter it), :data:`DONE` (``value`` the run code),
+  :data:`GAVE_UP` (a cell never read, given up after ``value`` asks);
   ``cell`` a flat index; ``at`` the robot's cell when it happened; ``t`` the Unix time.
   ``crc`` chains every row to the one before it (CRC-32 of the row's fields, seeded with
   the previous row's, the first with the ``check``): a changed, missing or reordered row
@@ -31,10 +32,12 @@ chain — so a journal that fails is reported in one line
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sqlite3
 import struct
+import tempfile
 import time
 import zlib
 from collections.abc import Iterable, Sequence
@@ -48,6 +51,7 @@ __all__ = [
     "ARRIVED",
     "DONE",
     "FAILED",
+    "GAVE_UP",
     "KINDS",
     "MOVE",
     "READING",
@@ -66,7 +70,16 @@ MOVE = 2  #: a move into ``cell`` handed out by ``next_move``
 ARRIVED = 3  #: the robot confirmed it stands on ``cell``
 FAILED = 4  #: the robot could not enter ``cell``, the move handed out
 DONE = 5  #: the mission ended; ``value`` is the run code (``gridcover.trace.RUN_*``)
-KINDS = {READING: "reading", MOVE: "move", ARRIVED: "arrived", FAILED: "failed", DONE: "done"}
+#: the mission gave ``cell`` up: asked for ``value`` times, never read (``give_up``)
+GAVE_UP = 6
+KINDS = {
+    READING: "reading",
+    MOVE: "move",
+    ARRIVED: "arrived",
+    FAILED: "failed",
+    DONE: "done",
+    GAVE_UP: "gave up",
+}
 
 _ROW = struct.Struct("<qqqqqd")
 
@@ -99,6 +112,34 @@ def _uri(path: Path) -> str:
     return "file:" + quote(str(path.resolve())) + "?mode=ro" + immutable
 
 
+def _exists(p: Path) -> JournalError:
+    return JournalError(
+        f"journal {p} exists: resume it (Mission.resume, gridcover resume) or choose another file"
+    )
+
+
+def _link(tmp: Path, p: Path) -> None:
+    """Give the whole file ``tmp`` the name ``p`` in one step, never over a file there."""
+    try:
+        os.link(tmp, p)
+    except FileExistsError:
+        raise _exists(p) from None
+    except OSError:  # a file system without hard links: rename, if nothing is there
+        if os.path.lexists(p):
+            raise _exists(p) from None
+        os.rename(tmp, p)
+
+
+def _sync_dir(d: Path) -> None:
+    """The directory's entries on the disk (the new name survives a power loss)."""
+    with contextlib.suppress(OSError):
+        fd = os.open(d, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
 class Journal:
     """A journal open for writing: :meth:`create` a new one, or :meth:`reopen` one that
     :func:`read` has checked. Rows go in with :meth:`write`, one transaction a call."""
@@ -116,45 +157,61 @@ class Journal:
         """A new journal at ``path`` for the mission described by ``mission`` (JSON-ready).
         Refuses to touch a file that exists (resume it instead)."""
         p = Path(path)
+        if os.path.lexists(p):
+            raise _exists(p)
+        text = json.dumps(mission, sort_keys=True, separators=(",", ":"))
+        check = zlib.crc32(text.encode())
+        # made whole under a temporary name beside it, then linked to its name in one step:
+        # a process killed at any instant leaves no journal, or a whole one with no rows —
+        # never an empty or half-made file (a kill may leave the temporary file: ".new")
         try:
-            fd = os.open(p, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
-        except FileExistsError:
-            raise JournalError(
-                f"journal {p} exists: resume it (Mission.resume, gridcover resume) or choose "
-                "another file"
-            ) from None
+            fd, name = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".new", dir=p.parent)
         except OSError as e:
             raise JournalError(f"journal {p}: cannot create it: {e.strerror}") from None
         os.close(fd)
-        text = json.dumps(mission, sort_keys=True, separators=(",", ":"))
-        check = zlib.crc32(text.encode())
-        con = cls._connect(p, durable)
+        tmp = Path(name)
         try:
-            con.execute("BEGIN")
-            con.execute("CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL)")
-            con.execute(
-                "CREATE TABLE events(seq INTEGER PRIMARY KEY, kind INTEGER NOT NULL, "
-                "cell INTEGER NOT NULL, value INTEGER NOT NULL, at INTEGER NOT NULL, "
-                "t REAL NOT NULL, crc INTEGER NOT NULL)"
-            )
-            con.executemany(
-                "INSERT INTO meta VALUES (?, ?)",
-                [
-                    ("schema", SCHEMA),
-                    ("gridcover", version),
-                    ("mission", text),
-                    ("check", str(check)),
-                    ("durable", "1" if durable else "0"),
-                    ("created", time.strftime("%Y-%m-%dT%H:%M:%S%z")),
-                ],
-            )
-            con.execute("COMMIT")
-            # the tables into the main file now: a damaged write-ahead log then loses
-            # steps, never the journal itself (found by tests/test_mission_crash.py's fuzz)
-            con.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+            con = cls._connect(tmp, durable)
+            try:
+                con.execute("BEGIN")
+                con.execute("CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL)")
+                con.execute(
+                    "CREATE TABLE events(seq INTEGER PRIMARY KEY, kind INTEGER NOT NULL, "
+                    "cell INTEGER NOT NULL, value INTEGER NOT NULL, at INTEGER NOT NULL, "
+                    "t REAL NOT NULL, crc INTEGER NOT NULL)"
+                )
+                con.executemany(
+                    "INSERT INTO meta VALUES (?, ?)",
+                    [
+                        ("schema", SCHEMA),
+                        ("gridcover", version),
+                        ("mission", text),
+                        ("check", str(check)),
+                        ("durable", "1" if durable else "0"),
+                        ("created", time.strftime("%Y-%m-%dT%H:%M:%S%z")),
+                    ],
+                )
+                con.execute("COMMIT")
+            finally:
+                con.close()  # the last connection: SQLite folds the log into the file
+            if durable:
+                with open(tmp, "rb") as fh:
+                    os.fsync(fh.fileno())
+            _link(tmp, p)
         except sqlite3.Error as e:
-            con.close()
             raise JournalError(f"journal {p}: cannot write it: {e}") from None
+        except OSError as e:
+            raise JournalError(f"journal {p}: cannot create it: {e.strerror}") from None
+        finally:
+            for left in (tmp, *(tmp.with_name(tmp.name + x) for x in ("-wal", "-shm"))):
+                with contextlib.suppress(FileNotFoundError):
+                    left.unlink()
+        if durable:
+            _sync_dir(p.parent)
+        try:
+            con = cls._connect(p, durable)
+        except sqlite3.Error as e:
+            raise JournalError(f"journal {p}: cannot open it for writing: {e}") from None
         return cls(p, con, 0, check)
 
     @classmethod
@@ -229,6 +286,14 @@ def read(path: str | Path) -> Contents:
     p = Path(path)
     if not p.is_file():
         raise JournalError(f"journal {p}: no such file")
+    wal = p.with_name(p.name + "-wal")
+    if p.stat().st_size == 0 and (not wal.exists() or wal.stat().st_size == 0):
+        # what a process killed while making its journal left, before gridcover made them
+        # whole under a temporary name: the mission never started
+        raise JournalError(
+            f"journal {p} is empty: its mission never started (remove it and start the "
+            "mission again)"
+        )
     try:
         con = sqlite3.connect(_uri(p), uri=True, isolation_level=None)
     except sqlite3.Error as e:

@@ -59,13 +59,13 @@ import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from gridcover import knowledge as K
-from gridcover._jit import jit, jit_noalloc
+from gridcover._jit import jit_noalloc
 from gridcover.engine import warm
 from gridcover.errors import GridcoverError, InvalidParameterError, InvalidStartError
 from gridcover.grid import FREE, OBSTACLE, OUTSIDE, Cell, Grid, as_grid
@@ -73,6 +73,7 @@ from gridcover.journal import (
     ARRIVED,
     DONE,
     FAILED,
+    GAVE_UP,
     MOVE,
     READING,
     Contents,
@@ -81,13 +82,12 @@ from gridcover.journal import (
     read,
 )
 from gridcover.motion import parse_motion
-from gridcover.planners._search.point import shortest_path
-from gridcover.planners._search.scratch import new_scratch
+from gridcover.planners import _home
 from gridcover.planners.registry import get_planner
 from gridcover.result import CoverageResult, build_result
 from gridcover.sensors import parse_sensor, table_layout
-from gridcover.sim import Agent, Kernel, begin, grant, grow, new_agent, plan_walk, step, wanted
-from gridcover.trace import RUN_FULL, RUN_OK, RUN_PAUSE, STEP_DOCK, RawTrace
+from gridcover.sim import Kernel, begin, grant, grow, new_agent, plan_walk, wanted
+from gridcover.trace import RUN_FULL, RUN_OK, RUN_PAUSE, RawTrace
 
 __all__ = ["Mission", "RecordRow", "record"]
 
@@ -115,6 +115,7 @@ KEYS = (
     "max_moves",
     "max_seconds",
     "battery",
+    "give_up",
 )
 
 #: A journal's DONE record for a mission a budget ended (its value; the kernels' run codes
@@ -122,39 +123,6 @@ KEYS = (
 _END_BUDGET = 8
 _END_BATTERY = 9
 _WHY = {_END_BUDGET: "budget", _END_BATTERY: "battery_return"}
-
-
-class _ReturnState(NamedTuple):
-    plan: NDArray[np.int32]  #: the cells of the way back, after the robot's cell
-    ctl: NDArray[np.int64]  #: [0]: how many of them are walked
-
-
-@jit
-def _return_resume(
-    truth: NDArray[np.uint8], ag: Agent, s: _ReturnState
-) -> tuple[int, _ReturnState]:
-    """Walk ``s.plan`` (known-free cells, each a 4-neighbour of the one before) through the
-    step primitive; the battery's way back to the start."""
-    while s.ctl[0] < s.plan.shape[0]:
-        got = step(ag, truth, s.plan[s.ctl[0]], STEP_DOCK)
-        if got < 0:
-            return -got, s
-        s.ctl[0] += 1
-    return RUN_OK, s
-
-
-def _return_init(h: int, w: int, start: int, params: dict[str, Any]) -> _ReturnState:
-    return _ReturnState(np.asarray(params["plan"], np.int32), np.zeros(1, np.int64))
-
-
-#: The battery's way back to the start, as a kernel run like the planner's.
-_RETURN = Kernel(
-    init=_return_init,
-    resume=_return_resume,
-    capacity=lambda h, w, s: 16,
-    progress=lambda ag, s: ("back to the start", int(s.ctl[0]), int(s.plan.shape[0])),
-    stats=lambda s: {},
-)
 
 
 def _count(value: Any, what: str) -> int | None:
@@ -305,8 +273,12 @@ class _Setup:
         max_moves: Any = None,
         max_seconds: Any = None,
         battery: Any = None,
+        give_up: Any = None,
     ) -> None:
         self.max_moves = _count(max_moves, "max_moves")
+        self.give_up = _count(give_up, "give_up")
+        if self.give_up == 0:
+            raise InvalidParameterError("give_up 0: must be at least 1 (asks), or None")
         self.max_seconds = _secs(max_seconds)
         self.battery = _count(battery, "battery")
         try:
@@ -353,6 +325,7 @@ class _Setup:
             "max_moves": self.max_moves,
             "max_seconds": self.max_seconds,
             "battery": self.battery,
+            "give_up": self.give_up,
         }
 
     @classmethod
@@ -370,6 +343,7 @@ class _Setup:
             d.get("max_moves"),  # a journal from before the budgets: none
             d.get("max_seconds"),
             d.get("battery"),
+            d.get("give_up"),
         )
 
     def disagreement(self, key: str, given: Any) -> str | None:
@@ -394,7 +368,7 @@ class _Setup:
             other = parse_sensor(given).name
         elif key == "motion":
             other = parse_motion(given)
-        elif key in ("max_moves", "battery"):
+        elif key in ("max_moves", "battery", "give_up"):
             other = _count(given, key)
         elif key == "max_seconds":
             other = _secs(given)
@@ -453,6 +427,12 @@ class Mission:
         fits; else (and when the planner is done elsewhere) the mission hands out that way
         back, then is done — with status ``battery_return`` if the battery cut the
         coverage short (docs/mission.md, Budgets).
+    give_up
+        A reading left out for good: a cell asked for this many times (by :meth:`to_sense`
+        or :meth:`missing`) and left out of each :meth:`observe` after it is given up — never
+        entered, sensed as a wall (the planner goes round it), reported not scanned with
+        the reason ``no reading`` (docs/mission.md, "A reading left out for good").
+        ``None`` (the default): asked for until it comes. Never the robot's own cell.
     """
 
     _journal: Journal | None
@@ -476,10 +456,11 @@ class Mission:
         max_moves: int | None = None,
         max_seconds: float | None = None,
         battery: int | None = None,
+        give_up: int | None = None,
     ) -> None:
         setup = _Setup(
             shape, start, planner, params, outside, walls, sensor, motion,
-            max_moves, max_seconds, battery,
+            max_moves, max_seconds, battery, give_up,
         )  # fmt: skip
         self._open(setup)
         self._began = time.time()
@@ -561,6 +542,11 @@ class Mission:
         self._returning = False
         self._short = False  # the battery cut the coverage short
         self._scratch: Any = None
+        # a reading left out for good: the cells of the robot's last request (to_sense,
+        # missing), how many times each cell was left out of an answer, those given up
+        self._request: list[int] | None = None
+        self._left_out: dict[int, int] = {}
+        self._given_up: dict[int, int] = {}
 
     # -- the robot's loop ---------------------------------------------------------------------
 
@@ -578,6 +564,7 @@ class Mission:
         w = self._w
         flat = self._read_cells(False)
         self._asked = flat
+        self._request = flat
         return [divmod(i, w) for i in flat]
 
     def observe(self, readings: Mapping[Cell, Any]) -> None:
@@ -629,6 +616,34 @@ class Mission:
             seen[i] = 1
             if pend is not None:
                 pend.append((READING, i, v, at, now))
+        if self._request is not None and self._setup.give_up is not None:
+            self._count_left_out(now)
+
+    def _count_left_out(self, now: float) -> None:
+        """After an answer: each cell of the request still needed counts a miss; a cell left
+        out of ``give_up`` answers is given up."""
+        request, self._request = self._request, None
+        if self._phase != _SENSE or not request:
+            return
+        still = set(self._read_cells(True))
+        limit = self._setup.give_up
+        assert limit is not None
+        for i in request:
+            if i in still and i != self._at:
+                n = self._left_out.get(i, 0) + 1
+                self._left_out[i] = n
+                if n >= limit:
+                    self._give_up(i, n, now)
+
+    def _give_up(self, i: int, asks: int, now: float) -> None:
+        """Cell ``i`` is never read: the sensing takes it for a wall (never entered, no way
+        through it), the record and the result say it was not scanned."""
+        self._buf[i] = OBSTACLE
+        self._seen[i] = 1
+        self._given_up[i] = asks
+        self._left_out.pop(i, None)
+        if self._pending is not None:
+            self._pending.append((GAVE_UP, i, asks, self._at, now))
 
     def next_move(self) -> Cell | None:
         """The cell to drive to next — a 4-neighbour of the robot's cell, or with motion 8
@@ -658,6 +673,7 @@ class Mission:
         self._phase = _SENSE
         self._at = i
         self._asked = None
+        self._request = None
         self._bound = self._next_bound
         if self._pending is not None:
             self._pending.append((ARRIVED, i, 0, i, time.time()))
@@ -681,6 +697,7 @@ class Mission:
         self._stats["failed_moves"] = self._failures
         self._phase = _SENSE
         self._asked = None
+        self._request = None
         if self._pending is not None:
             self._pending.append((FAILED, i, 0, self._at, time.time()))
 
@@ -722,7 +739,15 @@ class Mission:
         needed, so a robot may leave out what it cannot see."""
         if self._phase != _SENSE:
             return []
-        return self._missing()
+        out = self._missing()
+        self._request = [r * self._w + c for r, c in out]
+        return out
+
+    @property
+    def given_up(self) -> dict[Cell, int]:
+        """The cells given up (``give_up``): never read, each with the asks it went
+        unanswered."""
+        return {divmod(i, self._w): n for i, n in sorted(self._given_up.items())}
 
     # -- inside ---------------------------------------------------------------------------------
 
@@ -874,19 +899,11 @@ class Mission:
         """The cells of the shortest known-free way (4-neighbour steps, the package's search
         with its tie-break) from ``frm`` to the start, after ``frm``; ``None``: there is
         none."""
-        if frm == self._start:
-            return []
         if self._scratch is None:
-            self._scratch = new_scratch(self._h * self._w)
-        lab, queue, ctr = self._scratch
-        self._stats["battery_searches"] = self._stats.get("battery_searches", 0) + 1
-        know = self._ag.know
-        free = np.where(know == K.FREE, know, np.uint8(OBSTACLE))  # unknown: not a way
-        m = int(shortest_path(free, self._h, self._w, frm, self._start, lab, queue, ctr))
-        if m <= 0:
-            return None
-        out: list[int] = queue[:m].tolist()
-        return out
+            self._scratch = _home.new_home_scratch(self._h * self._w)
+        if frm != self._start:
+            self._stats["battery_searches"] = self._stats.get("battery_searches", 0) + 1
+        return _home.way_home(self._ag.know, self._h, self._w, frm, self._start, self._scratch)
 
     def _head_back(self, frm: int) -> None:
         """Give the planner up for the way back to the start from ``frm``; the next
@@ -895,8 +912,8 @@ class Mission:
         self._returning = True
         self._legs = []
         plan_walk(self._ag, 0, 0, -1, False)
-        self._kernel = _RETURN
-        self._state = _RETURN.init(self._h, self._w, frm, {"plan": plan})
+        self._kernel = _home.KERNEL
+        self._state = _home.KERNEL.init(self._h, self._w, frm, {"plan": plan})
         self._resume = None
         self._regrant = False
 
@@ -941,8 +958,38 @@ class Mission:
         res = build_result(
             g, s.start, s.planner, s.params, raw, self._seconds, sensor=self._sens, motion=s.motion
         )
+        if grid is None and self._given_up:
+            res = self._not_scanned(res)
         why = _WHY.get(self._end)
         return res if why is None else dataclasses.replace(res, status=why)
+
+    def _not_scanned(self, res: CoverageResult) -> CoverageResult:
+        """``res`` over :meth:`observed`, where the cells given up (``give_up``) are walls,
+        with those it counts as sensed obstacles counted instead as not scanned: out of
+        ``obstacles_found`` and ``sensed``, into ``unsensed``; the coverage counts them
+        sensable, not covered."""
+        w = self._w
+        found = res.obstacles_found
+        flat = found[:, 0] * w + found[:, 1] if found.shape[0] else np.zeros(0, np.int64)
+        gone = np.isin(flat, np.fromiter(self._given_up, np.int64))
+        n = int(gone.sum())
+        if n == 0:
+            return res
+        unsensed = np.concatenate([res.unsensed, found[gone]]).astype(res.unsensed.dtype)
+        order = np.lexsort((unsensed[:, 1], unsensed[:, 0]))
+        metrics = dict(res.metrics)
+        sensable = int(metrics["sensable"])
+        covered = round(float(metrics["coverage"]) * sensable)
+        metrics["sensed"] = int(metrics["sensed"]) - n
+        metrics["coverage"] = (covered - n) / sensable if sensable else 1.0
+        status = "incomplete" if res.status == "complete" else res.status
+        return dataclasses.replace(
+            res,
+            obstacles_found=found[~gone],
+            unsensed=unsensed[order],
+            metrics=metrics,
+            status=status,
+        )
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -1083,6 +1130,10 @@ class Mission:
                 self.arrived(divmod(ev.cell, w))
             elif ev.kind == FAILED:
                 self.failed(divmod(ev.cell, w))
+            elif ev.kind == GAVE_UP:
+                if self._seen[ev.cell] or self._phase != _SENSE:
+                    raise GridcoverError(f"record {ev.seq} gives up a cell read or not asked for")
+                self._give_up(ev.cell, ev.value, ev.t)
             elif ev.kind == MOVE or ev.kind == DONE:
                 if self._phase != _SENSE:
                     raise GridcoverError(f"record {ev.seq}: a move while one is pending")
@@ -1113,7 +1164,8 @@ class RecordRow:
     #: ``unscanned``
     status: str
     #: ``sensor`` (the robot read it), ``map`` (the map gave it), ``failed`` (an obstacle
-    #: because the robot could not enter it) or empty
+    #: because the robot could not enter it), ``contradicted`` (read free, then an
+    #: obstacle) or empty (never read)
     source: str
     first_read: float | None  #: Unix time of the robot's first reading of the cell
     read_from: Cell | None  #: where the robot stood then
@@ -1171,6 +1223,9 @@ def record(path: str | Path) -> tuple[Mission, list[RecordRow]]:
             source = "sensor" if got is not None else ""
         if prior[i]:
             status, reason = "obstacle", ""
+        elif i in m._given_up:
+            status = "unscanned"
+            reason = f"no reading: asked for {m._given_up[i]} times, never read"
         elif k < _UNKNOWN:
             status, reason = ("obstacle" if k == OBSTACLE else "scanned"), ""
         else:
