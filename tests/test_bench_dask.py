@@ -15,6 +15,7 @@ Under CI (``CI`` set) a missing Dask is a failure, not a skip.
 from __future__ import annotations
 
 import csv
+import json
 import os
 import signal
 import subprocess
@@ -132,9 +133,12 @@ def test_dask_bench_writes_the_jobs_1_file(tmp_path, serial, cluster, capsys):
     assert _timed_on_workers(client) - timed == len(rows)
     assert _untimed(rows) == _untimed(serial)  # row for row, in the same order
     assert (out / "summary.md").exists()
-    # a rerun (the same command, in this process) finds nothing to do: the file unchanged
+    # a rerun (the same command, in this process, given a scheduler file as `dask scheduler
+    # --scheduler-file` writes) finds nothing to do: the file unchanged
     before = (out / "results.csv").read_text()
-    code, err = _main(capsys, "bench", *ARGS, "--out", str(out), "--scheduler", address)
+    sched = tmp_path / "scheduler.json"
+    sched.write_text(json.dumps({"type": "Scheduler", "address": address}))
+    code, err = _main(capsys, "bench", *ARGS, "--out", str(out), "--scheduler", str(sched))
     assert code == 0, err
     assert _timed_on_workers(client) - timed == len(rows)
     assert (out / "results.csv").read_text() == before
@@ -225,6 +229,7 @@ def test_scheduler_errors_are_one_line(tmp_path, capsys, monkeypatch):
         ("tcp://127.0.0.1:1", "no Dask scheduler answered within 1 s"),
         ("nonsense", "missing port number"),
         ("http://127.0.0.1:1", "unknown address scheme 'http'"),
+        (str(DATA / "TenByTen.yaml"), "not a Dask scheduler file"),
     ]
     for address, words in cases:
         with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):

@@ -686,7 +686,12 @@ def info(
 )
 @click.option("--out", "out_dir", required=True, metavar="DIR", help="Folder for the results.")
 @click.option("--jobs", type=click.IntRange(min=1), help="Worker processes (default: the cores).")
-@click.option("--scheduler", metavar="ADDRESS", help="Run on a Dask distributed scheduler.")
+@click.option(
+    "--scheduler",
+    metavar="ADDRESS",
+    help="Run on a Dask scheduler: its address (tcp://HOST:8786) or scheduler file "
+    "(pip install 'gridcover[dask]'; docs/bench.md).",
+)
 @click.option(
     "--repeat",
     type=click.IntRange(min=1),

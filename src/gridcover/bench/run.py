@@ -12,7 +12,8 @@ the runs' order (the old rows, then the new ones in the order of the sweep) and 
 atomically, so ``--jobs N`` and ``--scheduler`` write the file ``--jobs 1`` writes, the
 timings aside.
 
-**Dask.** With ``scheduler``, the bench connects to that Dask scheduler first (a one-line
+**Dask.** With ``scheduler`` (an address, or a scheduler file: JSON with an ``address``),
+the bench connects to that Dask scheduler first (a one-line
 error if Dask is not installed, the address is wrong, or nothing answers within Dask's
 ``distributed.comm.timeouts.connect``), submits every run, and writes each row as its
 result comes back. A run on a worker that dies is run again elsewhere by Dask; a run
@@ -526,9 +527,10 @@ DASK_MISSING = "--scheduler needs Dask: pip install 'gridcover[dask]'"
 
 @contextmanager
 def _dask_client(address: str) -> Iterator[Client]:
-    """A Dask client of the scheduler at ``address``, or a one-line error: Dask is not
-    installed, the address is malformed, or no Dask scheduler answers there within Dask's
-    connect timeout (``distributed.comm.timeouts.connect``, 30 s unless configured)."""
+    """A Dask client of the scheduler at ``address`` (or named in the scheduler file
+    ``address``), or a one-line error: Dask is not installed, the address is malformed, or
+    no Dask scheduler answers there within Dask's connect timeout
+    (``distributed.comm.timeouts.connect``, 30 s unless configured)."""
     try:
         import asyncio
 
@@ -539,6 +541,13 @@ def _dask_client(address: str) -> Iterator[Client]:
     except ImportError:
         raise GridcoverError(DASK_MISSING) from None
     wait_s = parse_timedelta(dask.config.get("distributed.comm.timeouts.connect"), "s")
+    if Path(address).is_file():  # a scheduler file (`dask scheduler --scheduler-file F`)
+        try:
+            address = str(json.loads(Path(address).read_text())["address"])
+        except (ValueError, KeyError, TypeError, OSError):
+            raise GridcoverError(
+                f"--scheduler {address}: not a Dask scheduler file (JSON with an 'address')"
+            ) from None
 
     async def identity() -> dict[str, Any]:
         async with rpc(address, timeout=wait_s) as scheduler:  # type: ignore[no-untyped-call]
