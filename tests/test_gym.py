@@ -228,6 +228,17 @@ def test_rewards_and_counts_agree_with_the_verifier_on_random_walks():
         assert ((env.knowledge == OBSTACLE) == (sensed & (env.grid.cells == OBSTACLE))).all()
 
 
+def test_an_action_outside_the_space_is_refused():
+    env = make(map=ROOM)
+    with pytest.raises(GridcoverError, match="reset"):
+        env.step(0)
+    env.reset(seed=0)
+    for bad in (4, -1, 1.0, "0", [0]):
+        with pytest.raises(InvalidParameterError, match=r"0\.\.3"):
+            env.step(bad)
+    assert env.step(np.int64(1))[4]["moves"] == 1 and env.step(np.array(3))[4]["moves"] == 2
+
+
 def test_truncated_at_max_steps():
     env = make(map="gen:open:size=30", max_steps=5)
     env.reset(seed=0)

@@ -329,11 +329,11 @@ class CoverageEnv(gymnasium.Env[dict[str, NDArray[Any]], np.int64]):
     ) -> tuple[dict[str, NDArray[Any]], SupportsFloat, bool, bool, dict[str, Any]]:
         if self._ag is None:
             raise GridcoverError("step() before reset()")
-        a = int(action)
-        if not self.action_space.contains(np.int64(a)):
-            raise InvalidParameterError(
-                f"action {action!r}: one of 0..{int(self.action_space.n) - 1}"  # type: ignore[attr-defined]
-            )
+        n_actions = 8 if self.motion == 8 else 4
+        v = np.asarray(action)
+        if v.shape != () or v.dtype.kind not in "iu" or not 0 <= int(v) < n_actions:
+            raise InvalidParameterError(f"action {action!r}: a whole number 0..{n_actions - 1}")
+        a = int(v)
         h, w = self._h, self._w
         r, c = self._pos
         dr, dc = ACTIONS[a]
