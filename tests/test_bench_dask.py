@@ -26,6 +26,7 @@ from typing import Any
 
 import pytest
 
+from gridcover.bench import bench
 from gridcover.bench.run import COLUMNS
 from gridcover.cli import main
 
@@ -133,19 +134,43 @@ def test_dask_bench_writes_the_jobs_1_file(tmp_path, serial, cluster, capsys):
     assert _timed_on_workers(client) - timed == len(rows)
     assert _untimed(rows) == _untimed(serial)  # row for row, in the same order
     assert (out / "summary.md").exists()
-    # a rerun (the same command, in this process, given a scheduler file as `dask scheduler
-    # --scheduler-file` writes) finds nothing to do: the file unchanged
-    before = (out / "results.csv").read_text()
-    sched = tmp_path / "scheduler.json"
-    sched.write_text(json.dumps({"type": "Scheduler", "address": address}))
-    code, err = _main(capsys, "bench", *ARGS, "--out", str(out), "--scheduler", str(sched))
-    assert code == 0, err
-    assert _timed_on_workers(client) - timed == len(rows)
-    assert (out / "results.csv").read_text() == before
     # a worker's address is not the scheduler's
     worker = next(iter(client.scheduler_info()["workers"]))
     code, err = _main(capsys, "bench", *MAPS[:1], "--out", str(out), "--scheduler", worker)
     assert code == 2 and "not the scheduler" in err and _one_line(err), err
+
+
+def test_a_bench_stopped_mid_run_is_carried_on(tmp_path, serial, cluster, capsys):
+    """Stopped after 5 rows (an interrupt out of the bench, as Ctrl-C), then the same
+    command again through a scheduler file: the 5 rows kept as they were (their timings
+    too: not run again), the others added, each once, the file the --jobs 1 file."""
+    cluster, _ = cluster
+    out = tmp_path / "dask"
+
+    def stop(done: int, total: int) -> None:
+        if done == 5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        bench(
+            MAPS,
+            ["tracc", "boustrophedon"],  # ARGS, as the library's arguments
+            out,
+            starts=2,
+            params={"sweep": ["nearest", "list"]},
+            scheduler=cluster.scheduler_address,
+            progress=stop,
+        )
+    first = _read(out / "results.csv")
+    assert len(first) == 5
+    sched = tmp_path / "scheduler.json"  # as `dask scheduler --scheduler-file` writes it
+    sched.write_text(json.dumps({"type": "Scheduler", "address": cluster.scheduler_address}))
+    code, err = _main(capsys, "bench", *ARGS, "--out", str(out), "--scheduler", str(sched))
+    assert code == 0, err
+    rows = _read(out / "results.csv")
+    assert _untimed(rows) == _untimed(serial)
+    by_key = dict(zip(_keys(rows), rows, strict=True))
+    assert [by_key[k] for k in _keys(first)] == first
 
 
 def _kill_once(csv_path: Path, marker: Path, rows: int) -> Any:

@@ -8,9 +8,9 @@ nothing, and a rerun skips every (map, planner, params, start) already in the fi
 of another schema is refused with a message, not appended to. A last line cut short (the
 bench killed while writing it) is dropped before anything is appended, and a run is written
 at most once, however often a Dask worker that died ran it. At the end the file is put in
-the runs' order (the old rows, then the new ones in the order of the sweep) and replaced
-atomically, so ``--jobs N`` and ``--scheduler`` write the file ``--jobs 1`` writes, the
-timings aside.
+the sweep's order (rows of other sweeps first, as they were) and replaced atomically, so
+``--jobs N``, ``--scheduler`` and a bench stopped and run again write the file ``--jobs 1``
+writes, the timings aside.
 
 **Dask.** With ``scheduler`` (an address, or a scheduler file: JSON with an ``address``),
 the bench connects to that Dask scheduler first (a one-line
@@ -415,6 +415,7 @@ def bench(
         done = {_key(r) for r in old}
         specs = expand_maps(maps)
         todo: list[Task] = []
+        sweep: dict[pictures.Key, None] = {}  # every run of this bench, done or not, in order
         firsts: set[tuple[str, str]] = set()  # (map, start): the runs the pictures show
         for spec in specs:
             grid = load_spec(spec)
@@ -425,12 +426,14 @@ def bench(
                 for planner in planners:
                     for ps in _param_sets(planner, params or {}):
                         key = (spec.id, planner, json.dumps(ps, sort_keys=True), where)
+                        sweep[key] = None
                         if key not in done:  # done, or already in the sweep (a map given twice)
                             done.add(key)
                             todo.append((spec, planner, ps, s, k == 0, repeat))
-        order = {_key(r): n for n, r in enumerate(old)}
-        for t in todo:
-            order.setdefault(_task_key(t), len(order))
+        # the file's order at the end: old rows of other sweeps as they are, then this sweep's
+        order = {key: n for n, key in enumerate(_key(r) for r in old if _key(r) not in sweep)}
+        for key in sweep:
+            order.setdefault(key, len(order))
         _backfill(data_dir, [r for r in old if (r["map"], r["start"]) in firsts])
         new_file = not csv_path.exists() or csv_path.stat().st_size == 0
         total = len(todo)
@@ -466,11 +469,6 @@ def bench(
     return csv_path
 
 
-def _task_key(t: Task) -> pictures.Key:
-    spec, planner, ps, s = t[0], t[1], t[2], t[3]
-    return (spec.id, planner, json.dumps(ps, sort_keys=True), f"{s[0]},{s[1]}")
-
-
 def _drop_torn_line(csv_path: Path) -> None:
     """Cut a last line that does not end in a newline: a row the bench was killed writing
     (rows are written whole, each ending in one)."""
@@ -490,8 +488,9 @@ def _drop_torn_line(csv_path: Path) -> None:
 
 
 def _put_in_order(csv_path: Path, order: dict[pictures.Key, int]) -> None:
-    """Rewrite ``csv_path`` with its rows in ``order`` (the old rows, then the sweep's), by
-    a new file moved over it: whatever order the runs finished in, the same file."""
+    """Rewrite ``csv_path`` with its rows in ``order`` (other sweeps' rows, then this
+    sweep's), by a new file moved over it: whatever order the runs finished in, and
+    however often the bench was stopped and run again, the same file."""
     with open(csv_path, newline="") as f:
         rows = list(csv.DictReader(f))
     ranked = sorted(rows, key=lambda r: order.get(_key(r), len(order)))
