@@ -5,7 +5,8 @@ through the installed ``gridcover`` executable; its ``results.csv`` must be the 
 ``--jobs 1`` run writes, row for row, the two timing columns aside. A worker killed while
 it runs a task (SIGKILL from inside it, by a worker plugin, once the first rows are in the
 file) must cost no row and add none: Dask runs the task again on a worker its nanny
-restarts, and the bench writes each run once. A row cut short by a killed bench is
+restarts, and the bench writes each run once. A bench stopped mid-run and run again
+keeps its rows and adds only the missing ones; a row cut short by a killed bench is
 dropped and run again on the rerun. The error paths (no Dask, a wrong or silent address)
 are one line, exit 2.
 
