@@ -88,7 +88,9 @@ from gridcover.errors import InvalidParameterError
 from gridcover.grid import FREE, OBSTACLE, OUTSIDE, Grid, as_grid
 from gridcover.sensors import Sensor, parse_sensor  # the spec only: kind, radius, los, name
 
-__all__ = ["FaultCost", "Verdict", "fault_cost", "verify"]
+__all__ = ["FaultCost", "Verdict", "fault_cost", "first_seen", "verify"]
+
+NEVER_SEEN = np.iinfo(np.int64).max  # first_seen of a cell the path never sees
 
 _CROSS = ndimage.generate_binary_structure(2, 1)
 _TURN_UNIT = {4: "heading changes", 8: "45-degree units"}
@@ -287,6 +289,28 @@ def _sense_footprint(
         sensed[tr, tc] |= v
         sensable[tr, tc] |= c
     return earliest, sensed, sensable
+
+
+def first_seen(grid: Grid | ArrayLike, path: ArrayLike, sensor: str | Sensor = "cross") -> Any:
+    """``(h, w)`` int64: for each cell, the index in ``path`` of the first path cell from which
+    the sensor sees it (entering a cell counts), :data:`NEVER_SEEN` if the path never does.
+
+    The verifier's own footprints and line of sight, on the true map ``grid``.
+
+    >>> first_seen(np.zeros((1, 4), np.uint8), [(0, 0), (0, 1)]).tolist()
+    [[0, 0, 1, 9223372036854775807]]
+    """
+    g = as_grid(grid)
+    h, w = g.shape
+    cells = np.asarray(path, dtype=np.int64).reshape(-1, 2)
+    flat = cells[:, 0] * w + cells[:, 1]
+    entered, index = np.unique(flat, return_index=True)
+    first = np.full(h * w, NEVER_SEEN, np.int64)
+    first[entered] = index
+    first2 = first.reshape(h, w)
+    spec = parse_sensor(sensor) if isinstance(sensor, str) else sensor
+    earliest, _, _ = _sense_footprint(g.cells, spec, first2, NEVER_SEEN, np.zeros((h, w), bool))
+    return np.minimum(first2, earliest)
 
 
 def verify(

@@ -69,7 +69,6 @@ TOPICS = {
     "/coverage/pose": "geometry_msgs/msg/PoseStamped",
     "/coverage/known": "nav_msgs/msg/OccupancyGrid",
 }
-_NEVER = np.iinfo(np.int64).max
 
 
 @dataclass(frozen=True)
@@ -134,19 +133,11 @@ def known_steps(grid: Grid, result: Any) -> NDArray[np.int64]:
 
     The verifier's footprints and line of sight (:mod:`gridcover.verify`), on ``grid`` with
     the result's sensor."""
-    from gridcover.sensors import parse_sensor
-    from gridcover.verify import _sense_footprint
+    from gridcover.verify import first_seen
 
-    h, w = grid.shape
-    path = np.asarray(result.path, dtype=np.int64).reshape(-1, 2)
-    flat = path[:, 0] * w + path[:, 1]
-    cells, first_idx = np.unique(flat, return_index=True)
-    first = np.full(h * w, _NEVER, np.int64)
-    first[cells] = first_idx
-    first2 = first.reshape(h, w)
-    sensor = parse_sensor(getattr(result, "sensor", None) or "cross")
-    earliest, _, _ = _sense_footprint(grid.cells, sensor, first2, _NEVER, np.zeros((h, w), bool))
-    seen: NDArray[np.int64] = np.minimum(first2, earliest)
+    seen: NDArray[np.int64] = first_seen(
+        grid, result.path, getattr(result, "sensor", None) or "cross"
+    )
     return seen
 
 
