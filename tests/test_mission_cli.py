@@ -395,3 +395,4 @@ def test_a_drive_killed_while_making_its_journal_leaves_no_journal(capsys, monke
     )
     assert code == 0 and msgs[-1]["done"]["moves"] == 8, err
     assert Mission.resume(j).done
+    assert j.stat().st_mode & 0o777 == 0o644  # readable by others, as a file made with open()

@@ -168,7 +168,10 @@ class Journal:
             fd, name = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".new", dir=p.parent)
         except OSError as e:
             raise JournalError(f"journal {p}: cannot create it: {e.strerror}") from None
-        os.close(fd)
+        try:
+            os.fchmod(fd, 0o644)  # as a file the user makes (mkstemp's is theirs alone)
+        finally:
+            os.close(fd)
         tmp = Path(name)
         try:
             con = cls._connect(tmp, durable)
