@@ -1,9 +1,11 @@
 """Crash tests of the mission journal (issue 14's reliability targets; docs/mission.md,
 "Crash tests"):
 
-* kill-and-resume: `gridcover drive` processes of three planners' missions killed with
-  SIGKILL at 50 seeded-random points in the middle of a step, each carried on with
-  `gridcover resume` (killed again, and again), end on the uninterrupted run's path;
+* kill-and-resume: real `gridcover drive` processes of three planners' missions killed
+  with SIGKILL at 50 seeded-random points, in their start-up or in the middle of a step,
+  each carried on with `gridcover resume` (or `drive` again if it died before its journal
+  existed; killed again, and again), end on the uninterrupted run's path — and 60 more
+  kills of processes forked from a warmed-up gridcover;
 * the journal under fuzzing: truncated or byte-flipped journals (the main file and the
   write-ahead log) are a clean one-line error that leaves the files as they were, or resume
   to the uninterrupted run's path, never to another.

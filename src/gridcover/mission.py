@@ -125,12 +125,12 @@ _END_BATTERY = 9
 _WHY = {_END_BUDGET: "budget", _END_BATTERY: "battery_return"}
 
 
-def _count(value: Any, what: str) -> int | None:
-    """``value`` as a move count (an integer >= 0), or ``None``."""
+def _count(value: Any, what: str, unit: str = "moves") -> int | None:
+    """``value`` as a count of ``unit`` (an integer >= 0), or ``None``."""
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise InvalidParameterError(f"{what} {value!r}: expected a whole number of moves")
+        raise InvalidParameterError(f"{what} {value!r}: expected a whole number of {unit}")
     if value < 0:
         raise InvalidParameterError(f"{what} {value}: must be at least 0")
     return int(value)
@@ -276,9 +276,9 @@ class _Setup:
         give_up: Any = None,
     ) -> None:
         self.max_moves = _count(max_moves, "max_moves")
-        self.give_up = _count(give_up, "give_up")
+        self.give_up = _count(give_up, "give_up", "asks")
         if self.give_up == 0:
-            raise InvalidParameterError("give_up 0: must be at least 1 (asks), or None")
+            raise InvalidParameterError("give_up 0: must be at least 1 ask, or None")
         self.max_seconds = _secs(max_seconds)
         self.battery = _count(battery, "battery")
         try:
