@@ -58,7 +58,7 @@ from numpy.typing import NDArray
 
 from gridcover import knowledge as K
 from gridcover._jit import jit, jit_noalloc
-from gridcover.motion import EAST, NORTH, SOUTH, WEST, heading_of, neighbour, neighbour_rc
+from gridcover.motion import EAST, NORTH, SOUTH, WEST, heading_of, neighbour_rc
 from gridcover.planners._search.point import shortest_path_within
 from gridcover.planners._search.scratch import dag_walk, mark_unreachable, new_base, new_scratch
 from gridcover.sim import (
@@ -81,6 +81,9 @@ _FREE = K.FREE
 _UNKNOWN = K.UNKNOWN
 _OBSTACLE = K.OBSTACLE
 _OUTSIDE = K.OUTSIDE
+#: Cells a frontier link's search queues, meeting no unknown cell, before it asks whether any
+#: unknown cell is left next to a known-free one (:func:`_link`)
+LINK_PROOF = 1 << 16
 
 
 class PlusState(NamedTuple):
@@ -123,20 +126,15 @@ def _open_unknown_rc(know: NDArray[np.uint8], h: int, w: int, i: int, r: int, c:
 
 
 @jit_noalloc
-def _gain(know: NDArray[np.uint8], h: int, w: int, i: int) -> int:
-    """Unknown cells in ``i``'s footprint (itself and its in-grid 4-neighbours)."""
-    return (1 if know[i] == _UNKNOWN else 0) + _open_unknown(know, h, w, i)
-
-
-@jit_noalloc
-def _fgain(ag: Agent, wide: bool, i: int) -> int:
-    """Unknown cells in the footprint of the run's sensor at ``i`` (``wide``: a sensor other
-    than the cross, whose footprint comes from the agent's table; line of sight as far as
-    the knowledge shows it), else :func:`_gain`."""
+def _fgain_rc(ag: Agent, wide: bool, i: int, r: int, c: int) -> int:
+    """Unknown cells in the footprint of the run's sensor at cell ``i`` (at row ``r``,
+    column ``c``: no division): ``wide``, a sensor other than the cross, whose footprint
+    comes from the agent's table (line of sight as far as the knowledge shows it); else
+    ``i`` itself and its in-grid 4-neighbours."""
     if not wide:
-        return _gain(ag.know, ag.h, ag.w, i)
-    r = i // ag.w
-    return footprint_unsensed(ag, r, i - r * ag.w, False, False)
+        know = ag.know
+        return (1 if know[i] == _UNKNOWN else 0) + _open_unknown_rc(know, ag.h, ag.w, i, r, c)
+    return footprint_unsensed(ag, r, c, False, False)
 
 
 @jit_noalloc
@@ -158,51 +156,73 @@ def _lane_coord(w: int, i: int, vertical: bool) -> int:
 
 
 @jit_noalloc
-def _useful_along(ag: Agent, wide: bool, i: int, heading: int, look: int) -> tuple[int, int]:
-    """The first lane cell within ``look`` cells of ``i`` along ``heading``, past obstacles
-    but not past the area's edge (outside cells), that is free or unknown and has something
-    to sense: ``(cell, distance)``, or ``(-1, 0)``."""
+def _useful_along(
+    ag: Agent, wide: bool, i: int, r: int, c: int, heading: int, look: int
+) -> tuple[int, int]:
+    """The first lane cell within ``look`` cells of ``i`` (at ``r``, ``c``) along
+    ``heading``, past obstacles but not past the area's edge (outside cells), that is free
+    or unknown and has something to sense: ``(cell, distance)``, or ``(-1, 0)``."""
     know = ag.know
     h = ag.h
     w = ag.w
     x = i
     for k in range(1, look + 1):
-        x = neighbour(h, w, x, heading)
+        x, r, c = _step_rc(h, w, x, r, c, heading)
         if x < 0 or know[x] == _OUTSIDE:
             break
         kx = know[x]
         if kx == _OBSTACLE:
             continue
-        if (kx == _FREE or kx == _UNKNOWN) and _fgain(ag, wide, x) > 0:
+        if (kx == _FREE or kx == _UNKNOWN) and _fgain_rc(ag, wide, x, r, c) > 0:
             return x, k
     return -1, 0
 
 
 @jit_noalloc
-def _lane_ready(ag: Agent, wide: bool, i: int, heading: int) -> bool:
-    """Whether the lane step from ``i`` along ``heading`` would sense something."""
+def _lane_ready(ag: Agent, wide: bool, i: int, r: int, c: int, heading: int) -> bool:
+    """Whether the lane step from ``i`` (at ``r``, ``c``) along ``heading`` would sense
+    something."""
     know = ag.know
-    nb = neighbour(ag.h, ag.w, i, heading)
+    nb, nr, nc = _step_rc(ag.h, ag.w, i, r, c, heading)
     return bool(
-        nb >= 0 and (know[nb] == _FREE or know[nb] == _UNKNOWN) and _fgain(ag, wide, nb) > 0
+        nb >= 0
+        and (know[nb] == _FREE or know[nb] == _UNKNOWN)
+        and _fgain_rc(ag, wide, nb, nr, nc) > 0
     )
 
 
 @jit_noalloc
-def _unknown_along(ag: Agent, wide: bool, i: int, heading: int, look: int) -> int:
-    """Unknown cells in the footprints of the lane cells within ``look`` of ``i`` along
-    ``heading``, up to the first obstacle."""
+def _unknown_along(ag: Agent, wide: bool, i: int, r: int, c: int, heading: int, look: int) -> int:
+    """Unknown cells in the footprints of the lane cells within ``look`` of ``i`` (at ``r``,
+    ``c``) along ``heading``, up to the first obstacle."""
     know = ag.know
     h = ag.h
     w = ag.w
     x = i
     total = 0
     for _ in range(look):
-        x = neighbour(h, w, x, heading)
+        x, r, c = _step_rc(h, w, x, r, c, heading)
         if x < 0 or know[x] == _OBSTACLE or know[x] == _OUTSIDE:
             break
-        total += _fgain(ag, wide, x)
+        total += _fgain_rc(ag, wide, x, r, c)
     return total
+
+
+@jit_noalloc
+def _any_frontier(know: NDArray[np.uint8], h: int, w: int) -> bool:
+    """Whether some unknown cell lies next to a known-free cell (one pass over the grid)."""
+    for r in range(h):
+        row = r * w
+        for c in range(w):
+            i = row + c
+            if know[i] == _UNKNOWN and (
+                (r > 0 and know[i - w] == _FREE)
+                or (c > 0 and know[i - 1] == _FREE)
+                or (c < w - 1 and know[i + 1] == _FREE)
+                or (r < h - 1 and know[i + w] == _FREE)
+            ):
+                return True
+    return False
 
 
 @jit_noalloc
@@ -215,13 +235,24 @@ def _link(
     lab: NDArray[np.int32],
     queue: NDArray[np.int32],
     ctr: NDArray[np.int64],
+    proof: int,
 ) -> tuple[int, int]:
     """The frontier link: the unknown cell of smallest ``d + enclosure * open`` (``d`` its
     distance through known-free cells, ``open`` its unknown neighbours), ties to the smaller
     ``d``, then the smallest id; the plan (the lexicographically smallest shortest path) in
     ``queue[:m]``. An unknown cell closed in by sensed cells is taken before a slightly
     nearer one on the open frontier, which a later lane would sense anyway. Returns
-    ``(goal, m)``, or ``(-1, 0)`` when no unknown cell can be reached."""
+    ``(goal, m)``, or ``(-1, 0)`` when no unknown cell can be reached.
+
+    Once the search has queued ``proof`` cells and met no unknown cell, one pass over the
+    grid (:func:`_any_frontier`) asks whether any unknown cell lies next to a known-free
+    cell at all; if none does, no unknown cell can be reached and the search stops there.
+    The caller passes ``proof`` beyond the grid's size unless every known-free cell is
+    connected to the agent through known-free cells (the cross senses only the cells next
+    to the ones stood on); the answer is the same either way. On a 1000² random field the
+    run's last search labelled the whole free region: 800 k cells, 7 % of the run's time
+    (the pass takes what labelling 20 k cells does).
+    """
     base = new_base(lab, ctr, h * w)
     head = 0
     tail = 1
@@ -246,9 +277,15 @@ def _link(
                 continue
             kj = know[j]
             if kj == _FREE:
+                if d == best_v:
+                    continue  # its neighbours are too far to be candidates: not labelled
                 lab[j] = base + d
                 queue[tail] = j
                 tail += 1
+                if tail == proof and best < 0 and not _any_frontier(know, h, w):
+                    ctr[2] += tail
+                    ctr[3] = max(ctr[3], base + d)
+                    return -1, 0
             elif kj == _UNKNOWN:  # a candidate; not labelled, so that no path runs through it
                 v = d + enclosure * _open_unknown(know, h, w, j) if enclosure else d
                 if v < best_v or (v == best_v and (d < best_d or (d == best_d and j < best))):
@@ -299,13 +336,13 @@ def _narrow(know: NDArray[np.uint8], h: int, w: int, i: int, r: int, c: int) -> 
 
 
 @jit_noalloc
-def _lane_heading(ag: Agent, wide: bool, i: int, s: PlusState, current: int) -> int:
-    """The way along the lane at ``i`` with more unknown cells ahead (``current`` if it is
-    along the lane and ties)."""
+def _lane_heading(ag: Agent, wide: bool, i: int, r: int, c: int, s: PlusState, current: int) -> int:
+    """The way along the lane at ``i`` (at ``r``, ``c``) with more unknown cells ahead
+    (``current`` if it is along the lane and ties)."""
     pos = SOUTH if s.vertical else EAST
     neg = NORTH if s.vertical else WEST
-    a = _unknown_along(ag, wide, i, pos, s.look)
-    b = _unknown_along(ag, wide, i, neg, s.look)
+    a = _unknown_along(ag, wide, i, r, c, pos, s.look)
+    b = _unknown_along(ag, wide, i, r, c, neg, s.look)
     if a > b:
         return pos
     if b > a:
@@ -336,7 +373,8 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
             n = ag.ctl[0]
             if walk_kind(ag) == STEP_SWEEP:
                 if s.ctl[2] == 0 and _on_lane(w, cur, s):  # a link ended on a lane: take it up
-                    heading = _lane_heading(ag, wide, cur, s, heading)
+                    cr = cur // w
+                    heading = _lane_heading(ag, wide, cur, cr, cur - cr * w, s, heading)
                 elif n >= 2:
                     heading = heading_of(w, ag.path[n - 2], cur)
             continue
@@ -360,13 +398,13 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
         lanes_now = s.ctl[2] == 0
         if lanes_now and ((cc if vertical else cr) - s.offset) % s.spacing == 0:  # on a lane
             if heading != pos and heading != neg:
-                heading = _lane_heading(ag, wide, cur, s, heading)
+                heading = _lane_heading(ag, wide, cur, cr, cc, s, heading)
             nxt, nr, nc = _step_rc(h, w, cur, cr, cc, heading)
             if (
                 nxt >= 0
                 and know[nxt] == _FREE
                 and (  # its step senses something
-                    _fgain(ag, wide, nxt) > 0
+                    _fgain_rc(ag, wide, nxt, nr, nc) > 0
                     if wide
                     else _open_unknown_rc(know, h, w, nxt, nr, nc) > 0
                 )
@@ -377,7 +415,7 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
                     break
                 continue
             # the lane's next useful cell, past obstacles, if the detour there is short
-            t, k = _useful_along(ag, wide, cur, heading, s.look)
+            t, k = _useful_along(ag, wide, cur, cr, cc, heading, s.look)
             if t >= 0:
                 lim = k + s.slack
                 m = shortest_path_within(know, h, w, cur, t, s.lab, queue, s.ctr, lim)
@@ -390,17 +428,27 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
             moved = False
             for side in (down, up):
                 t = cur
-                for _ in range(s.spacing):
-                    t = neighbour(h, w, t, side)
+                tr = cr
+                tc = cc
+                straight = True  # every cell on the way straight across is passable
+                for q in range(s.spacing):
+                    t, tr, tc = _step_rc(h, w, t, tr, tc, side)
                     if t < 0:
                         break
+                    queue[q] = t
+                    straight = straight and (know[t] == _FREE or know[t] == _UNKNOWN)
                 if t < 0 or know[t] == _OBSTACLE or know[t] == _OUTSIDE:
                     continue
                 back = neg if heading == pos else pos
-                if _fgain(ag, wide, t) == 0 and not _lane_ready(ag, wide, t, back):
+                if _fgain_rc(ag, wide, t, tr, tc) == 0 and not _lane_ready(
+                    ag, wide, t, tr, tc, back
+                ):
                     continue  # arriving there would sense nothing, nor would the next step
                 lim = s.spacing + s.slack
-                m = shortest_path_within(know, h, w, cur, t, s.lab, queue, s.ctr, lim)
+                if straight:  # the one shortest path (no search): the cells in queue[:spacing]
+                    m = s.spacing
+                else:
+                    m = shortest_path_within(know, h, w, cur, t, s.lab, queue, s.ctr, lim)
                 if m < 0:
                     mark_unreachable(know, queue, -m)
                     continue
@@ -411,16 +459,16 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
                     break
             if moved:
                 continue
-        else:  # next to a lane with something to sense: join it
+        elif lanes_now:  # next to a lane with something to sense: join it
             joined = False
             for side in (down, up):
-                t = neighbour(h, w, cur, side)
-                if t < 0 or know[t] != _FREE or not _on_lane(w, t, s):
-                    continue
-                if not lanes_now:
-                    continue
-                hd = _lane_heading(ag, wide, t, s, heading)
-                if _fgain(ag, wide, t) == 0 and _unknown_along(ag, wide, t, hd, s.look) == 0:
+                t, tr, tc = _step_rc(h, w, cur, cr, cc, side)
+                if t < 0 or know[t] != _FREE or ((tc if vertical else tr) - s.offset) % s.spacing:
+                    continue  # not a free lane cell
+                hd = _lane_heading(ag, wide, t, tr, tc, s, heading)
+                if _fgain_rc(ag, wide, t, tr, tc) == 0 and (
+                    _unknown_along(ag, wide, t, tr, tc, hd, s.look) == 0
+                ):
                     continue
                 r = step(ag, truth, t, STEP_FLOW)
                 if r < 0:
@@ -439,8 +487,8 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
         if s.spiral:
             for turn in (3, 0, 1):
                 hd = (heading + turn) % 4
-                j = neighbour(h, w, cur, hd)
-                if j >= 0 and know[j] == _FREE and _fgain(ag, wide, j) > 0:
+                j, jr, jc = _step_rc(h, w, cur, cr, cc, hd)
+                if j >= 0 and know[j] == _FREE and _fgain_rc(ag, wide, j, jr, jc) > 0:
                     r = step(ag, truth, j, STEP_FLOW)
                     if r < 0:
                         status = -r  # not moved: a resumed run decides from the same heading
@@ -453,7 +501,8 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
         if moved:
             continue
         # a frontier link: the nearest cell not yet sensed
-        goal, m = _link(know, h, w, cur, s.enclosure, s.lab, queue, s.ctr)
+        proof = h * w + 1 if wide else LINK_PROOF  # the cross: every free cell is reachable
+        goal, m = _link(know, h, w, cur, s.enclosure, s.lab, queue, s.ctr, proof)
         if goal < 0:
             break
         plan_walk(ag, m, STEP_SWEEP, goal, False)
