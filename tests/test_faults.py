@@ -54,9 +54,31 @@ def test_cover_bad_spec_and_unsupported_options() -> None:
     g = _field(0)
     with pytest.raises(InvalidParameterError, match="miss=P, flip=P, seed=S"):
         gridcover.cover(g, faults="miss=5")
-    for kw in ({"motion": 8}, {"budget": 10}, {"end": (0, 0)}, {"robot_radius": 0.6}):
-        with pytest.raises(InvalidParameterError, match="faults= runs with motion 4 only"):
+    for kw in ({"end": (0, 0)}, {"robot_radius": 0.6}):
+        with pytest.raises(InvalidParameterError, match=r"faults= runs without .*a mission has"):
             gridcover.cover(g, planner="tracc", faults="miss=0.1", **kw)
+
+
+@pytest.mark.parametrize("planner", ["tracc", "tracc-plus"])
+def test_faults_with_diagonal_motion(planner: str) -> None:
+    g = _field(4)
+    clean = gridcover.cover(g, planner=planner, motion=8)
+    assert np.array_equal(
+        gridcover.cover(g, planner=planner, motion=8, faults="miss=0, flip=0").path, clean.path
+    )  # a perfect sensor: the mission makes cover()'s diagonal path
+    r = gridcover.cover(g, planner=planner, motion=8, faults="miss=0.2, flip=0.05, seed=3")
+    assert r.motion == 8 and verify(g, r).ok
+
+
+def test_faults_with_a_move_budget() -> None:
+    g = _field(5)
+    spec = "miss=0.2, flip=0.02, seed=4"
+    full = gridcover.cover(g, planner="tracc", faults=spec)
+    n = full.metrics["moves"] // 2
+    cut = gridcover.cover(g, planner="tracc", faults=spec, budget=n)
+    assert cut.status == "budget_exhausted" and cut.metrics["moves"] == n
+    assert np.array_equal(cut.path, full.path[: n + 1])  # the same run, stopped
+    assert verify(g, cut).ok
 
 
 def test_progress_is_accepted_and_outside_cells_never_asked() -> None:

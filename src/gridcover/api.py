@@ -74,9 +74,10 @@ def cover(
         over ``grid`` — readings missed (asked again), flipped (an obstacle read free is
         re-read when the robot is beside it again, or the robot fails to enter it) — and
         ``stats`` counts what happened (``faults_*``, ``contradictions``, ``failed_moves``);
-        ``gridcover.verify.fault_cost`` (in the module) says what it cost. Motion 4 only,
-        without an end point, clearance or budget; ``progress`` is not called. ``None``
-        (default): the plain simulation.
+        ``gridcover.verify.fault_cost`` (in the module) says what it cost. Either motion
+        and a move budget work (the mission's); an end point or a clearance is refused (a
+        mission has neither); ``progress`` is not called. ``None`` (default): the plain
+        simulation.
     **params
         The planner's declared parameters (``gridcover planners`` lists them).
 
@@ -128,15 +129,10 @@ def _cover_faulty(
     from gridcover.faults import parse_faults, run_faulty
 
     model = parse_faults(faults)  # a bad spec first: its own one-line error
-    for bad, what in (
-        (mot != 4, "motion 8"),
-        (e is not None, "an end point"),
-        (r > 0, "a robot radius"),
-        (budget is not None, "a budget"),
-    ):
-        if bad:
-            raise InvalidParameterError(f"faults= runs with motion 4 only, without {what}")
-    result, _ = run_faulty(g, s, name, values, sens.name, model)
+    for bad, what in ((e is not None, "an end point"), (r > 0, "a robot radius")):
+        if bad:  # a Mission has neither: it ends where the planner ends, on the map's cells
+            raise InvalidParameterError(f"faults= runs without {what} (a mission has none)")
+    result, _ = run_faulty(g, s, name, values, sens.name, model, motion=mot, max_moves=budget)
     return result
 
 

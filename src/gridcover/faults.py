@@ -52,7 +52,7 @@ from __future__ import annotations
 
 import random
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from gridcover.errors import InvalidParameterError
@@ -223,10 +223,15 @@ def run_faulty(
     params: dict[str, Any],
     sensor: str | None,
     faults: str | FaultModel,
+    motion: int = 4,
+    max_moves: int | None = None,
 ) -> tuple[CoverageResult, FaultySensor]:
     """Run ``planner`` as a :class:`~gridcover.mission.Mission` fed by a
     :class:`FaultySensor` over ``grid``: the result over the ground truth (its ``stats``
-    with the fault counters and ``faults``, the spec) and the sensor (what it read when)."""
+    with the fault counters and ``faults``, the spec) and the sensor (what it read when).
+
+    ``motion`` is the mission's motion model; ``max_moves`` its move budget (a run stopped by
+    it has ``cover()``'s status ``budget_exhausted``)."""
     model = parse_faults(faults)
     outside = grid.cells == OUTSIDE
     m = Mission(
@@ -236,6 +241,8 @@ def run_faulty(
         params,
         outside=outside if outside.any() else None,
         sensor=sensor if sensor is not None else "cross",
+        motion=motion,
+        max_moves=max_moves,
     )
     from gridcover.sensors import parse_sensor
 
@@ -267,6 +274,8 @@ def run_faulty(
             m.failed(nxt)
         fs.stop()
     r = m.result(grid=grid)
+    if r.status == "budget":  # the mission's name for cover()'s budget_exhausted
+        r = replace(r, status="budget_exhausted")
     r.stats.update(fs.finish())
     r.stats["faults"] = str(model)
     return r, fs
