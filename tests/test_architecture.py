@@ -44,7 +44,7 @@ RULES: dict[str, set[str]] = {
             "sensors", "sim"},
     "faults": {"errors", "grid", "mission", "result", "sensors"},
     "io": {"errors", "grid", "io", "route"},
-    "io.rosbag": {"errors", "grid", "io", "journal", "route", "sensors", "verify"},
+    "io.rosbag": {"errors", "grid", "io", "journal", "route", "verify"},
     "journal": {"errors"},
     "mission": {"engine", "errors", "grid", "journal", "knowledge", "motion",
                 "planners._footsweep", "planners._home", "planners.registry", "result",

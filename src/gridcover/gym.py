@@ -52,7 +52,12 @@ from typing import Any, SupportsFloat
 import numpy as np
 from numpy.typing import NDArray
 
-from gridcover.errors import GridcoverError, InvalidParameterError, MapFormatError
+from gridcover.errors import (
+    GridcoverError,
+    InvalidParameterError,
+    MapFormatError,
+    MissingExtraError,
+)
 from gridcover.grid import FREE, OBSTACLE, OUTSIDE, Cell, Grid, as_grid
 from gridcover.knowledge import UNKNOWN
 from gridcover.metrics import sensable_mask
@@ -65,7 +70,7 @@ try:
     import gymnasium
     from gymnasium import spaces
 except ImportError as e:  # pragma: no cover - the extra is missing
-    raise ImportError("gridcover.gym needs Gymnasium: pip install 'gridcover[gym]'") from e
+    raise MissingExtraError("gym", "gridcover.gym", e.name) from e
 
 __all__ = ["ACTIONS", "ENV_ID", "CoverageEnv", "PlannerPolicy", "action_to"]
 

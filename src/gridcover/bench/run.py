@@ -56,7 +56,7 @@ from typing import TYPE_CHECKING, Any
 from gridcover.bench import pictures
 from gridcover.bench.maps import MapSpec, expand_maps, load_spec, starts_for
 from gridcover.bench.report import write_report
-from gridcover.errors import GridcoverError
+from gridcover.errors import GridcoverError, MissingExtraError
 from gridcover.grid import Grid
 from gridcover.metrics import sensing_bound
 
@@ -521,9 +521,6 @@ def _run_pool(jobs: int, tasks: list[Task], record: Callable[[Outcome], None]) -
                     pending.add(pool.submit(_run_one, *nxt))
 
 
-DASK_MISSING = "--scheduler needs Dask: pip install 'gridcover[dask]'"
-
-
 @contextmanager
 def _dask_client(address: str) -> Iterator[Client]:
     """A Dask client of the scheduler at ``address`` (or named in the scheduler file
@@ -537,8 +534,8 @@ def _dask_client(address: str) -> Iterator[Client]:
         from dask.utils import parse_timedelta
         from distributed import Client
         from distributed.core import rpc
-    except ImportError:
-        raise GridcoverError(DASK_MISSING) from None
+    except ImportError as e:
+        raise MissingExtraError("dask", "--scheduler", e.name) from None
     wait_s = parse_timedelta(dask.config.get("distributed.comm.timeouts.connect"), "s")
     if Path(address).is_file():  # a scheduler file (`dask scheduler --scheduler-file F`)
         try:
