@@ -7,13 +7,11 @@ tests); these are the fast checks of the same promises from the source tree.
 from __future__ import annotations
 
 import fnmatch
+import subprocess
 import sys
 import tomllib
 from pathlib import Path
 
-import pytest
-
-from gridcover.cli import main
 from gridcover.errors import GridcoverError, MissingExtraError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -61,15 +59,17 @@ def test_missing_extra_is_a_gridcover_error_naming_the_pip_command() -> None:
     )
 
 
-def test_sim_without_the_web_extra_is_one_line_and_exit_2(
-    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
-) -> None:
-    for name in [m for m in sys.modules if m == "gridcover.web" or m.startswith("gridcover.web.")]:
-        monkeypatch.delitem(sys.modules, name)
-    monkeypatch.setitem(sys.modules, "uvicorn", None)  # an import of it fails, as uninstalled
-    monkeypatch.setitem(sys.modules, "starlette", None)
-    with pytest.raises(SystemExit) as exit_:
-        main(["sim", "--no-browser", "--port", "0"])
-    assert exit_.value.code == 2
-    err = capsys.readouterr().err.strip().splitlines()
+def test_sim_without_the_web_extra_is_one_line_and_exit_2() -> None:
+    # a fresh interpreter where the server's packages cannot be imported, as uninstalled
+    # (in this process, re-importing gridcover.web would leave two copies of its modules)
+    code = (
+        "import sys\n"
+        "for m in ('starlette', 'uvicorn', 'multipart', 'python_multipart'):\n"
+        "    sys.modules[m] = None\n"
+        "from gridcover.cli import main\n"
+        "main(['sim', '--no-browser', '--port', '0'])\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    err = p.stderr.strip().splitlines()
+    assert p.returncode == 2, p.stderr
     assert len(err) == 1 and "pip install 'gridcover[web]'" in err[0], err

@@ -81,9 +81,9 @@ def test_static_files_ship_with_the_package():
 
     cfg = tomllib.loads((Path(__file__).parent.parent / "pyproject.toml").read_text())
     assert "web/static/*" in cfg["tool"]["setuptools"]["package-data"]["gridcover"]
-    deps = " ".join(cfg["project"]["dependencies"])
+    web = " ".join(cfg["project"]["optional-dependencies"]["web"])  # the server: an extra
     for dep in ("starlette", "uvicorn", "python-multipart"):
-        assert dep in deps
+        assert dep in web
 
 
 def test_meta_declares_planners_from_the_registry(client):
