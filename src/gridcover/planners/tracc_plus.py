@@ -20,12 +20,24 @@ The rules, in the order the agent tries them at every decision:
    up), if that costs at most ``spacing + slack`` moves and arriving there or its first lane
    step senses something, and reverse.
 2. **Next to a lane** with something to sense, in open space: join it, heading to the side
-   with more unknown cells.
+   with more unknown cells. With a sensor reaching ``R >= 2`` rows: walk straight across
+   (through cells known free) to the nearer lane within ``R`` rows that has something to
+   sense, one step a decision.
 3. **The local rule** (``spiral``): step to the first of left, ahead, right whose step
    senses something (a spiral on the sensed region, reference side left).
 4. **A frontier link**: walk to the unknown cell of smallest ``distance + enclosure × its
    unknown neighbours`` (``enclosure`` 0: the nearest), by the shortest known-free path; the
    walk ends as soon as it is sensed. A link that ends on a lane takes it up.
+
+With a sensor reaching ``R >= 2`` rows (``disc:2``, ``disc:3``, ``square:2`` …) two more
+things follow its footprint: the detour along a lane looks at least ``2R`` cells ahead and
+may take at least ``2R`` extra moves (``max(look, 2R)``, ``max(slack, 2R)``), and with
+``spacing`` 0 the lanes are ``2R + 1`` apart only until a lane first detours past an
+obstacle; from then on they are ``2R`` apart (that lane stays one), so that neighbouring
+footprints overlap by a row. Footprints that only touch leave a seam: a detour one row off
+the lane leaves the far edge row unsensed next to the obstacle, and frontier links came
+back for those cells one at a time (``docs/planners.md``). The cross and the square
+(``R`` = 1) keep the rules above unchanged.
 
 The run ends when no unknown cell can be reached. Every rule either senses something or
 leads to a step that does, so the run ends; what it could not reach is reported as for
@@ -92,7 +104,7 @@ class PlusState(NamedTuple):
     lab: NDArray[np.int32]
     queue: NDArray[np.int32]
     ctr: NDArray[np.int64]
-    ctl: NDArray[np.int64]  #: [heading, -, corridor regime, its run, path length counted]
+    ctl: NDArray[np.int64]  #: [heading, -, regime, its run, length counted, offset, spacing]
     vertical: bool  #: lanes run along columns (else rows)
     offset: int  #: lanes are the rows (columns) ≡ offset mod spacing
     spacing: int
@@ -101,6 +113,10 @@ class PlusState(NamedTuple):
     enclosure: int  #: steps of extra travel a frontier link accepts per open side of its goal
     spiral: bool  #: off the lanes, the local spiral rule before a frontier link
     hold: int  #: decisions in narrow (wide) places in a row before lanes stop (start again)
+    reach: int  #: the rows (columns) the sensor reaches
+    tighten: bool  #: lanes ``2R + 1`` apart until one meets an obstacle, then ``2R``
+    join: int  #: how far across (cells, straight) the agent walks to join a lane
+    reach_look: int  #: ``look``, at least ``2R`` for a sensor reaching ``R >= 2`` rows
 
 
 @jit_noalloc
@@ -302,7 +318,7 @@ def _link(
 
 @jit_noalloc
 def _on_lane(w: int, i: int, s: PlusState) -> bool:
-    return bool((_lane_coord(w, i, s.vertical) - s.offset) % s.spacing == 0)
+    return bool((_lane_coord(w, i, s.vertical) - s.ctl[5]) % s.ctl[6] == 0)
 
 
 @jit_noalloc
@@ -348,6 +364,23 @@ def _lane_heading(ag: Agent, wide: bool, i: int, r: int, c: int, s: PlusState, c
     if b > a:
         return neg
     return current if current == pos or current == neg else pos
+
+
+@jit_noalloc
+def _lane_heading_n(
+    ag: Agent, wide: bool, i: int, r: int, c: int, s: PlusState, current: int
+) -> tuple[int, int]:
+    """:func:`_lane_heading` and the unknown cells ahead that way (:func:`_unknown_along`),
+    from the same two counts."""
+    pos = SOUTH if s.vertical else EAST
+    neg = NORTH if s.vertical else WEST
+    a = _unknown_along(ag, wide, i, r, c, pos, s.look)
+    b = _unknown_along(ag, wide, i, r, c, neg, s.look)
+    if a > b:
+        return pos, a
+    if b > a:
+        return neg, b
+    return (current if current == pos or current == neg else pos), a
 
 
 @jit
@@ -396,7 +429,8 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
                 s.ctl[2] = 0
         s.ctl[4] = ag.ctl[0]
         lanes_now = s.ctl[2] == 0
-        if lanes_now and ((cc if vertical else cr) - s.offset) % s.spacing == 0:  # on a lane
+        spacing = s.ctl[6]
+        if lanes_now and ((cc if vertical else cr) - s.ctl[5]) % spacing == 0:  # on a lane
             if heading != pos and heading != neg:
                 heading = _lane_heading(ag, wide, cur, cr, cc, s, heading)
             nxt, nr, nc = _step_rc(h, w, cur, cr, cc, heading)
@@ -415,13 +449,17 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
                     break
                 continue
             # the lane's next useful cell, past obstacles, if the detour there is short
-            t, k = _useful_along(ag, wide, cur, cr, cc, heading, s.look)
+            t, k = _useful_along(ag, wide, cur, cr, cc, heading, s.reach_look)
             if t >= 0:
                 lim = k + s.slack
                 m = shortest_path_within(know, h, w, cur, t, s.lab, queue, s.ctr, lim)
                 if m < 0:
                     mark_unreachable(know, queue, -m)
                 elif 0 < m <= lim:
+                    if s.tighten and spacing > 2 * s.reach:  # footprints overlap from now on
+                        spacing = 2 * s.reach
+                        s.ctl[6] = spacing
+                        s.ctl[5] = (cc if vertical else cr) % spacing  # this lane stays one
                     plan_walk(ag, m, STEP_DETOUR, -1, True)
                     continue
             # the next lane across, if it has something to sense near here
@@ -431,7 +469,7 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
                 tr = cr
                 tc = cc
                 straight = True  # every cell on the way straight across is passable
-                for q in range(s.spacing):
+                for q in range(spacing):
                     t, tr, tc = _step_rc(h, w, t, tr, tc, side)
                     if t < 0:
                         break
@@ -444,9 +482,9 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
                     ag, wide, t, tr, tc, back
                 ):
                     continue  # arriving there would sense nothing, nor would the next step
-                lim = s.spacing + s.slack
+                lim = spacing + s.slack
                 if straight:  # the one shortest path (no search): the cells in queue[:spacing]
-                    m = s.spacing
+                    m = spacing
                 else:
                     m = shortest_path_within(know, h, w, cur, t, s.lab, queue, s.ctr, lim)
                 if m < 0:
@@ -459,11 +497,45 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
                     break
             if moved:
                 continue
+        elif lanes_now and s.join > 1:  # a wide sensor: walk straight across to a lane
+            joined = False
+            dd = (s.ctl[5] - (cc if vertical else cr)) % spacing  # steps down to a lane
+            du = spacing - dd
+            for side, d in ((down, dd), (up, du)) if dd <= du else ((up, du), (down, dd)):
+                if d > s.join:
+                    continue
+                t = cur
+                tr = cr
+                tc = cc
+                first = -1
+                for q in range(d):
+                    t, tr, tc = _step_rc(h, w, t, tr, tc, side)
+                    if t < 0 or know[t] != _FREE:
+                        t = -1
+                        break
+                    if q == 0:
+                        first = t
+                if t < 0:
+                    continue
+                hd, ahead = _lane_heading_n(ag, wide, t, tr, tc, s, heading)
+                if ahead == 0 and _fgain_rc(ag, wide, t, tr, tc) == 0:
+                    continue
+                r = step(ag, truth, first, STEP_FLOW)
+                if r < 0:
+                    status = -r
+                    break
+                heading = hd
+                joined = True
+                break
+            if status != RUN_OK:
+                break
+            if joined:
+                continue
         elif lanes_now:  # next to a lane with something to sense: join it
             joined = False
             for side in (down, up):
                 t, tr, tc = _step_rc(h, w, cur, cr, cc, side)
-                if t < 0 or know[t] != _FREE or ((tc if vertical else tr) - s.offset) % s.spacing:
+                if t < 0 or know[t] != _FREE or ((tc if vertical else tr) - s.ctl[5]) % spacing:
                     continue  # not a free lane cell
                 hd = _lane_heading(ag, wide, t, tr, tc, s, heading)
                 if _fgain_rc(ag, wide, t, tr, tc) == 0 and (
@@ -516,8 +588,10 @@ def _init(h: int, w: int, start: int, params: dict[str, Any]) -> PlusState:
     reach = int(params.get("_reach", 1))  # the rows (columns) the sensor reaches
     spacing = int(params.get("spacing", 0)) or 2 * reach + 1  # 0: the footprint's height
     lab, queue, ctr = new_scratch(h * w)
-    ctl = np.zeros(5, np.int64)
+    ctl = np.zeros(7, np.int64)
     ctl[0] = SOUTH if vertical else EAST
+    ctl[5] = (reach if params.get("spacing", 0) == 0 else 1) % spacing  # the lanes' offset
+    ctl[6] = spacing  # and spacing: `tighten` changes them
     return PlusState(
         lab,
         queue,
@@ -527,10 +601,14 @@ def _init(h: int, w: int, start: int, params: dict[str, Any]) -> PlusState:
         (reach if params.get("spacing", 0) == 0 else 1) % spacing,
         spacing,
         int(params.get("look", 1)),
-        int(params.get("slack", 2)),
+        int(params.get("slack", 2)) if reach < 2 else max(int(params.get("slack", 2)), 2 * reach),
         int(params.get("enclosure", 0)),
         bool(params.get("spiral", True)),
         int(params.get("hold", 5)),
+        reach,
+        reach >= 2 and params.get("spacing", 0) == 0,
+        reach if reach >= 2 else 1,
+        int(params.get("look", 1)) if reach < 2 else max(int(params.get("look", 1)), 2 * reach),
     )
 
 
