@@ -29,6 +29,25 @@ def unchecked_when_reaching(path, cell, shape) -> set[tuple[int, int]]:
     return {(r, c) for r in range(h) for c in range(w)} - seen
 
 
+def drive_robot(m, cells, steps=None, fails=None) -> int:
+    """A robot with a perfect sensor over ``cells`` drives the mission ``m``: it reads what
+    ``to_sense()`` asks, then enters each move — or reports it failed when
+    ``fails(k, cell)`` says so, ``k`` the step — to the end or for ``steps`` steps.
+    Returns how many moves failed."""
+    k = failed = 0
+    while not m.done and (steps is None or k < steps):
+        m.observe({c: bool(cells[c] == gridcover.OBSTACLE) for c in m.to_sense()})
+        nxt = m.next_move()
+        if nxt is not None:
+            if fails is not None and fails(k, nxt):
+                m.failed(nxt)
+                failed += 1
+            else:
+                m.arrived(nxt)
+        k += 1
+    return failed
+
+
 def run_checked(grid, start=None, planner="tracc", **params):
     """Run ``planner`` and assert the independent verifier passes with full coverage."""
     g = gridcover.as_grid(grid)

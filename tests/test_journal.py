@@ -19,6 +19,7 @@ import pytest
 
 import gridcover
 import gridcover.generate as G
+from conftest import drive_robot
 from gridcover import OBSTACLE, GridcoverError, Mission
 from gridcover.journal import ARRIVED, MOVE, READING, SCHEMA, Journal, JournalError, read
 
@@ -140,18 +141,15 @@ print("done", flush=True)
 """
 
 
+def _ghost(cell: tuple[int, int]) -> bool:
+    """The victim's ghost cells (free, but its robot cannot enter them)."""
+    return (cell[0] * 7 + cell[1] * 13) % 29 == 0
+
+
 def _ghost_reference(g: gridcover.Grid, planner: str, sensor: str) -> gridcover.CoverageResult:
     """The uninterrupted run of the victim's robot that cannot enter its ghost cells."""
     m = Mission(g.shape, g.default_start(), planner, sensor=sensor)
-    while not m.done:
-        m.observe({c: bool(g.cells[c] == OBSTACLE) for c in m.to_sense()})
-        nxt = m.next_move()
-        if nxt is None:
-            break
-        if (nxt[0] * 7 + nxt[1] * 13) % 29 == 0:
-            m.failed(nxt)
-        else:
-            m.arrived(nxt)
+    drive_robot(m, g.cells, fails=lambda _, c: _ghost(c))
     assert m.result().stats["failed_moves"] > 0
     return m.result(grid=g)
 
@@ -194,15 +192,7 @@ def test_a_mission_killed_at_random_points_resumes_to_the_uninterrupted_run(
         assert n >= records  # what was committed stays committed
         records = n
     m = Mission.resume(p)
-    while not m.done:
-        m.observe({c: bool(g.cells[c] == OBSTACLE) for c in m.to_sense()})
-        nxt = m.next_move()
-        if nxt is None:
-            break
-        if ghosts and (nxt[0] * 7 + nxt[1] * 13) % 29 == 0:
-            m.failed(nxt)
-        else:
-            m.arrived(nxt)
+    drive_robot(m, g.cells, fails=(lambda _, c: _ghost(c)) if ghosts else None)
     assert killed >= 1  # at least one kill landed in the middle of the mission
     res = m.result(grid=g)
     assert np.array_equal(res.path, ref.path) and res.status == ref.status

@@ -13,6 +13,7 @@ import pytest
 import gridcover
 import gridcover.generate as G
 import gridcover.mission as M
+from conftest import drive_robot
 from gridcover import OBSTACLE, OUTSIDE, Grid, GridcoverError, Mission
 from gridcover import knowledge as K
 from gridcover.errors import InvalidParameterError, InvalidStartError, UnknownPlannerError
@@ -323,18 +324,7 @@ def test_the_step_costs_little_from_python():
 def _ghost_run(m: Mission, cells: np.ndarray, ghosts: set) -> int:
     """Drive ``m`` with a robot that reads ``cells`` but cannot enter the ``ghosts`` (free
     to its sensor: a person standing there, a door that jams); how many moves failed."""
-    fails = 0
-    while not m.done:
-        m.observe({c: bool(cells[c] == OBSTACLE) for c in m.to_sense()})
-        nxt = m.next_move()
-        if nxt is None:
-            break
-        if nxt in ghosts:
-            m.failed(nxt)
-            fails += 1
-        else:
-            m.arrived(nxt)
-    return fails
+    return drive_robot(m, cells, fails=lambda _, c: c in ghosts)
 
 
 def _ghosts(g: Grid, start, k: int, seed: int) -> set:

@@ -19,6 +19,7 @@ import pytest
 
 import gridcover
 from cli_runner import cli
+from conftest import drive_robot
 from gridcover import OBSTACLE, OUTSIDE, Mission
 
 DATA = Path(__file__).parent / "data"
@@ -245,13 +246,7 @@ def test_resume_refuses_a_damaged_journal_in_one_line(capsys, tmp_path):
 def _finish(j: Path, g: gridcover.Grid, steps: int | None = None, **kw) -> Mission:
     s = kw.pop("start", g.default_start())
     m = Mission(g.shape, s, journal=j, **kw)
-    k = 0
-    while not m.done and (steps is None or k < steps):
-        m.observe({c: bool(g.cells[c] == OBSTACLE) for c in m.to_sense()})
-        nxt = m.next_move()
-        if nxt is not None:
-            m.arrived(nxt)
-        k += 1
+    drive_robot(m, g.cells, steps)
     m.close()
     return m
 

@@ -34,6 +34,7 @@ import pytest
 
 import gridcover
 import gridcover.generate as G
+from conftest import drive_robot
 from gridcover import OBSTACLE, GridcoverError, Mission
 from gridcover.journal import MOVE, READING, read
 
@@ -328,12 +329,7 @@ def _mission_reference(
     """The uninterrupted mission, here in this process (and the kernels compiled for the
     child processes' cache)."""
     m = Mission(g.shape, g.default_start(), planner, sensor=sensor)
-    while not m.done:
-        m.observe({c: bool(g.cells[c] == OBSTACLE) for c in m.to_sense()})
-        nxt = m.next_move()
-        if nxt is None:
-            break
-        m.failed(nxt) if nxt in ghosts else m.arrived(nxt)
+    drive_robot(m, g.cells, fails=lambda _, c: c in ghosts)
     return m.result(grid=g)
 
 
@@ -561,16 +557,6 @@ def _files(p: Path) -> dict[str, bytes]:
     return {f.name: f.read_bytes() for f in p.parent.glob(p.name + "*")}
 
 
-def _drive(m: Mission, cells: np.ndarray, steps: int | None = None) -> None:
-    k = 0
-    while not m.done and (steps is None or k < steps):
-        m.observe({c: bool(cells[c] == OBSTACLE) for c in m.to_sense()})
-        nxt = m.next_move()
-        if nxt is not None:
-            m.arrived(nxt)
-        k += 1
-
-
 def _snapshot(live: Path, dst: Path) -> None:
     """What a process killed now leaves: the file and its write-ahead log (not the index)."""
     for f in live.parent.glob(live.name + "*"):
@@ -589,11 +575,11 @@ def journals(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     m = Mission(g.shape, g.default_start(), "tracc-plus", journal=live)
     sources = []
     for k, steps in enumerate((4, 26, 25)):  # after 4, 30 and 55 of its 62 steps
-        _drive(m, g.cells, steps)
+        drive_robot(m, g.cells, steps)
         _snapshot(live, d / f"p{k}.db")
         assert (d / f"p{k}.db-wal").stat().st_size > 0
         sources.append(d / f"p{k}.db")
-    _drive(m, g.cells)
+    drive_robot(m, g.cells)
     assert not live.with_name("live.db-wal").exists()  # finished: closed, one file
     sources.append(live)
     return {"grid": g, "ref": ref, "sources": sources}
@@ -652,7 +638,7 @@ def test_a_fuzzed_journal_is_a_clean_error_or_resumes_to_the_uninterrupted_path(
             continue
         resumed_at = m.moves
         assert np.array_equal(m.path, ref.path[: len(m.path)]), what  # a prefix of the run
-        _drive(m, g.cells)
+        drive_robot(m, g.cells)
         assert np.array_equal(m.result().path, ref.path), what
         m.close()
         outcomes["resumed"] += 1

@@ -20,6 +20,7 @@ import gridcover
 import gridcover.generate
 import gridcover.io
 from cli_runner import cli
+from conftest import drive_robot
 from gridcover.grid import FREE, OBSTACLE, OUTSIDE
 
 DATA = Path(__file__).parent / "data"
@@ -324,13 +325,7 @@ def _mission(j: Path, g, steps: int | None = None, fail_at: int | None = None):
     from gridcover.mission import Mission
 
     m = Mission(g.shape, g.default_start(), journal=j, outside=g.cells == OUTSIDE)
-    k = 0
-    while not m.done and (steps is None or k < steps):
-        m.observe({c: bool(g.cells[c] == OBSTACLE) for c in m.to_sense()})
-        nxt = m.next_move()
-        if nxt is not None:
-            m.failed(nxt) if k == fail_at else m.arrived(nxt)
-        k += 1
+    drive_robot(m, g.cells, steps, fails=lambda k, _: k == fail_at)
     m.close()
     return m
 
