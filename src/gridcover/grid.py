@@ -224,21 +224,39 @@ class Grid:
         >>> g.components()
         Components(count=3, sizes=(1, 2, 2), largest=2, top_left=(1, 0))
         """
-        from scipy import ndimage
-
-        lab, n = ndimage.label(self.cells == FREE)
-        if n == 0:
+        lab, sizes, big = self._labelled()
+        if big == 0:
             return Components(count=0, sizes=(), largest=0, top_left=None)
-        sizes = np.bincount(lab.ravel())[1:]
-        big = int(np.argmax(sizes)) + 1
         rows, cols = np.nonzero(lab == big)
         k = int(np.lexsort((rows, rows + cols))[0])
         return Components(
-            count=int(n),
+            count=len(sizes),
             sizes=tuple(sizes.tolist()),
             largest=int(sizes[big - 1]),
             top_left=(int(rows[k]), int(cols[k])),
         )
+
+    def largest_component(self) -> NDArray[np.bool_]:
+        """The cells of the largest 4-connected free component, as :meth:`components` picks
+        it (the first in label order on a tie); all false on a grid with no free cell.
+
+        >>> Grid(np.array([[0, 1, 0], [1, 1, 0]], np.uint8)).largest_component().astype(int)
+        array([[0, 0, 1],
+               [0, 0, 1]])
+        """
+        lab, _, big = self._labelled()
+        return lab == big if big else np.zeros(self.shape, bool)
+
+    def _labelled(self) -> tuple[NDArray[np.int32], NDArray[np.int64], int]:
+        """The free cells' component labels, each component's size, the largest's label (0:
+        none)."""
+        from scipy import ndimage
+
+        lab, n = ndimage.label(self.cells == FREE)
+        if n == 0:
+            return lab, np.zeros(0, np.int64), 0
+        sizes = np.bincount(lab.ravel())[1:]
+        return lab, sizes, int(np.argmax(sizes)) + 1
 
 
 def as_grid(grid: Grid | ArrayLike, name: str = "<array>") -> Grid:

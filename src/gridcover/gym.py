@@ -476,13 +476,9 @@ class CoverageEnv(gymnasium.Env[dict[str, NDArray[Any]], np.int64]):
 
     @staticmethod
     def _draw_start(grid: Grid, rng: np.random.Generator) -> Cell:
-        from scipy import ndimage
-
-        lab, n = ndimage.label(grid.cells == FREE)
-        if n == 0:
+        cells = np.argwhere(grid.largest_component())
+        if len(cells) == 0:
             raise MapFormatError(f"{grid.name}: the grid has no free cell to start from")
-        sizes = np.bincount(lab.ravel())[1:]
-        cells = np.argwhere(lab == int(np.argmax(sizes)) + 1)
         r, c = cells[int(rng.integers(len(cells)))]
         return int(r), int(c)
 
