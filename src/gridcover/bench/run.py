@@ -7,7 +7,8 @@ Every run goes through the same :func:`gridcover.cover` simulator and
 nothing, and a rerun skips every (map, planner, params, start) already in the file. A file
 of another schema is refused with a message, not appended to. A last line cut short (the
 bench killed while writing it) is dropped before anything is appended, and a run is written
-at most once, however often a Dask worker that died ran it. At the end the file is put in
+once, however often a Dask worker that died ran it (Dask hands a task's result back once;
+a map given twice is one run). At the end the file is put in
 the sweep's order (rows of other sweeps first, as they were) and replaced atomically, so
 ``--jobs N``, ``--scheduler`` and a bench stopped and run again write the file ``--jobs 1``
 writes, the timings aside.
@@ -441,19 +442,18 @@ def bench(
             writer = csv.DictWriter(f, fieldnames=COLUMNS)
             if new_file:
                 writer.writeheader()
-            written: set[pictures.Key] = set()
+            written = 0
 
             def record(outcome: Outcome) -> None:
+                nonlocal written
                 row, picture = outcome
-                if _key(row) in written:  # a run Dask ran twice: its row is in the file
-                    return
                 if picture is not None:  # the path file first: a row never lacks its picture
                     _save_picture(data_dir, row, picture)
                 writer.writerow(row)
                 f.flush()
-                written.add(_key(row))
+                written += 1
                 if progress:
-                    progress(len(written), total)
+                    progress(written, total)
 
             if progress:
                 progress(0, total)
