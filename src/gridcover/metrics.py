@@ -431,6 +431,49 @@ def _sensable_pass(
                 )  # fmt: skip
 
 
+@jit_noalloc
+def _closed_component(
+    truth: NDArray[np.uint8], h: int, w: int, start: int, path: NDArray[np.int32],
+    fl: NDArray[np.uint8],
+) -> int:  # fmt: skip
+    """The start's free component read off a path of 4-steps, without labelling: flag it
+    ``_COMP`` and return its size, or return -1 (nothing flagged) when this cannot prove it.
+
+    Called only when every step of ``path`` is to a 4-neighbour (:func:`_path_pass` found
+    no diagonal step and no jump). If the path starts at ``start`` and every cell of it is
+    free, every free cell of its cross footprint (``_SENSED``) is 4-connected to ``start``;
+    if moreover no free cell outside that set lies next to one inside (one pass over the
+    grid), the set is closed, so it is the whole component. That holds after every complete
+    cross run; else the caller labels. Branch-free passes: about 2 ms on 1000², against
+    4–8 ms for the labelling.
+    """
+    n = path.shape[0]
+    if n == 0 or path[0] != start:
+        return -1
+    bad = 0
+    for q in range(n):
+        bad |= truth[path[q]]  # FREE is 0
+    if bad:
+        return -1
+    for r in range(h):
+        row = r * w
+        for c in range(w - 1):
+            i = row + c
+            bad |= (truth[i] == FREE) & (truth[i + 1] == FREE) & ((fl[i] ^ fl[i + 1]) & _SENSED)
+        if r + 1 < h:
+            for c in range(w):
+                i = row + c
+                bad |= (truth[i] == FREE) & (truth[i + w] == FREE) & ((fl[i] ^ fl[i + w]) & _SENSED)
+        if bad:
+            return -1
+    size = 0
+    for i in range(h * w):
+        m = (truth[i] == FREE) & (fl[i] & _SENSED)
+        fl[i] |= m << 4  # _COMP == 16
+        size += m
+    return size
+
+
 def _component(
     truth: NDArray[np.uint8],
     h: int,
@@ -629,7 +672,12 @@ def summarise(
     turns, visited, diagonal, jumps, jump_length = _path_pass(path, h, w, fl)
     if motion == 8:
         turns = _turns8(path, w)
-    comp = _component(t, h, w, start[0] * w + start[1], fl, passable)
+    s0 = start[0] * w + start[1]
+    comp = -1
+    if passable is None and diagonal == 0 and jumps == 0:
+        comp = _closed_component(t, h, w, s0, path, fl)
+    if comp < 0:
+        comp = _component(t, h, w, s0, fl, passable)
     cross_sensed = -1
     if tables is None:
         counts = _cell_pass(t, h, w, fl, False)
