@@ -28,6 +28,11 @@ The rules, in the order the agent tries them at every decision:
 4. **A frontier link**: walk to the unknown cell of smallest ``distance + enclosure × its
    unknown neighbours`` (``enclosure`` 0: the nearest), by the shortest known-free path; the
    walk ends as soon as it is sensed. A link that ends on a lane takes it up.
+   A *far* link (its search queued :data:`FAR_LINK` cells and met no unknown cell; the
+   cross, ``enclosure`` 0, a field of at least :data:`FAR_FIELD` cells) goes instead to the
+   frontier cell nearest by Manhattan distance, by an A* over known-free cells — unless that
+   way is more than 5/4 of the distance plus 4, when the exact search decides; and once two
+   in three far links needed it (after :data:`FAR_TRIAL`), the run takes no more.
 
 With a sensor reaching ``R >= 2`` rows (``disc:2``, ``disc:3``, ``square:2`` …) two more
 things follow its footprint: the detour along a lane looks at least ``2R`` cells ahead and
@@ -71,6 +76,7 @@ from numpy.typing import NDArray
 from gridcover import knowledge as K
 from gridcover._jit import jit, jit_noalloc
 from gridcover.motion import EAST, NORTH, SOUTH, WEST, heading_of, neighbour_rc
+from gridcover.planners._search.far import far_frontier_path, nearest_frontier_manhattan
 from gridcover.planners._search.point import shortest_path_within
 from gridcover.planners._search.scratch import dag_walk, mark_unreachable, new_base, new_scratch
 from gridcover.sim import (
@@ -96,6 +102,17 @@ _OUTSIDE = K.OUTSIDE
 #: Cells a frontier link's search queues, meeting no unknown cell, before it asks whether any
 #: unknown cell is left next to a known-free one (:func:`_link`)
 LINK_PROOF = 1 << 16
+#: Cells a frontier link's search queues, meeting no unknown cell, before it is a *far* link
+#: (:func:`_far_link`; the cross sensor only)
+FAR_LINK = 1 << 6
+#: Far links only on fields of at least this many cells: on smaller ones the exact search
+#: costs little, and their paths stay those of the nearest unknown cell by path
+FAR_FIELD = 1 << 16
+#: Far links a run tries before it asks whether they pay (:func:`_far_pays`)
+FAR_TRIAL = 32
+#: The rings (Manhattan distance) a far link looks at before it asks whether any frontier
+#: cell is left at all
+FAR_RING = 64
 
 
 class PlusState(NamedTuple):
@@ -104,7 +121,8 @@ class PlusState(NamedTuple):
     lab: NDArray[np.int32]
     queue: NDArray[np.int32]
     ctr: NDArray[np.int64]
-    ctl: NDArray[np.int64]  #: [heading, -, regime, its run, length counted, offset, spacing]
+    #: [heading, -, regime, its run, length counted, offset, spacing, far links]
+    ctl: NDArray[np.int64]
     vertical: bool  #: lanes run along columns (else rows)
     offset: int  #: lanes are the rows (columns) ≡ offset mod spacing
     spacing: int
@@ -252,6 +270,7 @@ def _link(
     queue: NDArray[np.int32],
     ctr: NDArray[np.int64],
     proof: int,
+    limit: int,
 ) -> tuple[int, int]:
     """The frontier link: the unknown cell of smallest ``d + enclosure * open`` (``d`` its
     distance through known-free cells, ``open`` its unknown neighbours), ties to the smaller
@@ -302,6 +321,10 @@ def _link(
                     ctr[2] += tail
                     ctr[3] = max(ctr[3], base + d)
                     return -1, 0
+                if tail >= limit and best < 0:  # far: the caller takes another way
+                    ctr[2] += tail
+                    ctr[3] = max(ctr[3], base + d)
+                    return -3, 0
             elif kj == _UNKNOWN:  # a candidate; not labelled, so that no path runs through it
                 v = d + enclosure * _open_unknown(know, h, w, j) if enclosure else d
                 if v < best_v or (v == best_v and (d < best_d or (d == best_d and j < best))):
@@ -314,6 +337,36 @@ def _link(
         return -1, 0
     dag_walk(h, w, src, best, best_d, base, lab, queue)
     return best, best_d
+
+
+@jit_noalloc
+def _far_pays(s: PlusState) -> bool:
+    """Whether far links pay on this run: after :data:`FAR_TRIAL` of them, at most two in
+    three needed the exact search after all. In a maze the nearest cell as the crow flies is
+    nearly always behind a wall (1000² maze: 2,583 of 2,584), and each such link costs both
+    searches; in rooms about half do (46 %), and the other half still pay for them."""
+    return bool(s.ctl[7] < FAR_TRIAL or 3 * s.ctl[8] <= 2 * s.ctl[7])
+
+
+@jit_noalloc
+def _far_link(know: NDArray[np.uint8], h: int, w: int, cur: int, s: PlusState) -> tuple[int, int]:
+    """A link whose search queued :data:`FAR_LINK` cells and met no unknown one: to the
+    frontier cell nearest by Manhattan distance, by an A* over known-free cells
+    (:mod:`~gridcover.planners._search.far`); the exact search (:func:`_link`) instead when
+    the way there is more than 5/4 of that distance plus 4 (a wall between), or none is
+    found. Only with the cross sensor, which keeps every known-free cell connected to the
+    agent (so every frontier cell can be reached)."""
+    t, _ = nearest_frontier_manhattan(know, h, w, cur, 1, FAR_RING)
+    if t < 0:
+        if not _any_frontier(know, h, w):
+            return -1, 0
+        t, _ = nearest_frontier_manhattan(know, h, w, cur, FAR_RING + 1, h + w)
+    if t >= 0:
+        m = far_frontier_path(know, h, w, cur, t, s.lab, s.queue, s.ctr, 5, 4)
+        if m > 0:
+            return t, m
+    s.ctl[8] += 1
+    return _link(know, h, w, cur, s.enclosure, s.lab, s.queue, s.ctr, LINK_PROOF, h * w + 1)
 
 
 @jit_noalloc
@@ -574,7 +627,14 @@ def _resume(truth: NDArray[np.uint8], ag: Agent, s: PlusState) -> tuple[int, Plu
             continue
         # a frontier link: the nearest cell not yet sensed
         proof = h * w + 1 if wide else LINK_PROOF  # the cross: every free cell is reachable
-        goal, m = _link(know, h, w, cur, s.enclosure, s.lab, queue, s.ctr, proof)
+        # far links where they pay: the cross, the plain nearest, a big field, and the run's
+        # far links so far mostly found their way within 5/4 of the distance (far_pays)
+        far = not wide and s.enclosure == 0 and h * w >= FAR_FIELD and _far_pays(s)
+        limit = FAR_LINK if far else h * w + 1
+        goal, m = _link(know, h, w, cur, s.enclosure, s.lab, queue, s.ctr, proof, limit)
+        if goal == -3:  # far: the frontier cell nearest as the crow flies, by A*
+            s.ctl[7] += 1
+            goal, m = _far_link(know, h, w, cur, s)
         if goal < 0:
             break
         plan_walk(ag, m, STEP_SWEEP, goal, False)
@@ -588,7 +648,7 @@ def _init(h: int, w: int, start: int, params: dict[str, Any]) -> PlusState:
     reach = int(params.get("_reach", 1))  # the rows (columns) the sensor reaches
     spacing = int(params.get("spacing", 0)) or 2 * reach + 1  # 0: the footprint's height
     lab, queue, ctr = new_scratch(h * w)
-    ctl = np.zeros(7, np.int64)
+    ctl = np.zeros(9, np.int64)
     ctl[0] = SOUTH if vertical else EAST
     ctl[5] = (reach if params.get("spacing", 0) == 0 else 1) % spacing  # the lanes' offset
     ctl[6] = spacing  # and spacing: `tighten` changes them
@@ -618,5 +678,10 @@ KERNEL = Kernel(
     resume=_resume,
     capacity=lambda h, w, s: h * w // 2 + 16,
     progress=lambda ag, s: ("tracc-plus: cells sensed", K.sensed_count(ag.know), ag.h * ag.w),
-    stats=lambda s: {"searches": int(s.ctr[1]), "labelled": int(s.ctr[2])},
+    stats=lambda s: {
+        "searches": int(s.ctr[1]),
+        "labelled": int(s.ctr[2]),
+        "far_links": int(s.ctl[7]),
+        "far_exact": int(s.ctl[8]),
+    },
 )
