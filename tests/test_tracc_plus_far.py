@@ -72,12 +72,20 @@ def test_the_ring_search_finds_the_manhattan_nearest_frontier_cell(h, w, seed, p
         return
     src = int(free[seed % len(free)])
     sr, sc = divmod(src, w)
-    got, rho = nearest_frontier_manhattan(know, h, w, src, 1, h + w)
+    got, rho, looked, unknown = nearest_frontier_manhattan(know, h, w, src, 1, h + w)
     cands = sorted((abs(i // w - sr) + abs(i % w - sc), i) for i in _frontier(know, h, w))
     if not cands:
         assert got == -1
+        rho = h + w  # every ring was looked at
     else:
         assert (rho, got) == cands[0]
+    # it looked at the rings up to rho, the found cell's part of the last one included
+    ring = [(i // w, i % w) for i in range(h * w) if 1 <= abs(i // w - sr) + abs(i % w - sc) <= rho]
+    assert looked <= len(ring)
+    assert unknown <= looked
+    inner = [(r, c) for r, c in ring if abs(r - sr) + abs(c - sc) < rho]
+    assert looked >= len(inner)
+    assert unknown >= sum(know[r * w + c] == K.UNKNOWN for r, c in inner)
 
 
 @settings(max_examples=120, deadline=None)
@@ -162,3 +170,24 @@ def test_far_links_stop_where_walls_make_them_a_poor_guess():
     assert r.stats["far_links"] == tracc_plus.FAR_TRIAL
     assert 3 * r.stats["far_exact"] > 2 * r.stats["far_links"]
     assert r.status == "complete" and gridcover.verify(grid, r).ok
+
+
+@pytest.mark.parametrize(("beyond", "exact"), [(K.OBSTACLE, 0), (K.UNKNOWN, 1)])
+def test_rings_go_on_only_where_the_map_around_is_explored(beyond, exact):
+    """A known-free room walled in, and a corridor from it to the one frontier cell, 151
+    moves east. Beyond the walls the map is either known obstacle (explored: the rings go on
+    and find it) or unknown rock (the rings stop after FAR_RING, and the exact search
+    decides). Either way the link goes to that cell along the corridor."""
+    h, w = 300, 400
+    know = np.full((h, w), beyond, np.uint8)
+    know[140:161, 140:161] = K.OBSTACLE
+    know[141:160, 141:160] = K.FREE  # the room
+    know[149:152, 160:302] = K.OBSTACLE
+    know[150, 141:301] = K.FREE  # the corridor
+    know[150, 301] = K.UNKNOWN  # the frontier cell
+    know = know.reshape(-1)
+    cur = 150 * w + 150
+    s = tracc_plus._init(h, w, cur, {})
+    goal, m = tracc_plus._far_link(know, h, w, cur, s)
+    assert (goal, m) == (150 * w + 301, 151)
+    assert s.ctl[8] == exact

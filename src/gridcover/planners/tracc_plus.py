@@ -356,11 +356,11 @@ def _far_link(know: NDArray[np.uint8], h: int, w: int, cur: int, s: PlusState) -
     the way there is more than 5/4 of that distance plus 4 (a wall between), or none is
     found. Only with the cross sensor, which keeps every known-free cell connected to the
     agent (so every frontier cell can be reached)."""
-    t, _ = nearest_frontier_manhattan(know, h, w, cur, 1, FAR_RING)
-    if t < 0:
+    t, _, looked, unknown = nearest_frontier_manhattan(know, h, w, cur, 1, FAR_RING)
+    if t < 0 and 8 * unknown <= looked:  # explored around: the rings beyond cost little
         if not _any_frontier(know, h, w):
             return -1, 0
-        t, _ = nearest_frontier_manhattan(know, h, w, cur, FAR_RING + 1, h + w)
+        t, _, _, _ = nearest_frontier_manhattan(know, h, w, cur, FAR_RING + 1, h + w)
     if t >= 0:
         m = far_frontier_path(know, h, w, cur, t, s.lab, s.queue, s.ctr, 5, 4)
         if m > 0:

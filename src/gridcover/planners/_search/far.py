@@ -50,18 +50,18 @@ def _frontier_at(know: NDArray[np.uint8], h: int, w: int, r: int, c: int) -> boo
 @jit_noalloc
 def nearest_frontier_manhattan(
     know: NDArray[np.uint8], h: int, w: int, src: int, rho0: int, rho1: int
-) -> tuple[int, int]:
+) -> tuple[int, int, int, int]:
     """The frontier cell nearest to ``src`` by Manhattan distance, ties to the smallest id,
-    looking at the rings of distance ``rho0`` to ``rho1``: ``(cell, distance)``, or
-    ``(-1, rho1 + 1)`` when there is none that near."""
+    looking at the rings of distance ``rho0`` to ``rho1``: ``(cell, distance, looked,
+    unknown)`` — with how many cells it looked at and how many of those were unknown —
+    or ``(-1, rho1 + 1, looked, unknown)`` when there is none that near."""
     sr = src // w
     sc = src - sr * w
+    looked = 0
+    unknown = 0
     for rho in range(max(rho0, 1), rho1 + 1):
-        if (
-            rho > sr + sc
-            and rho > sr + (w - 1 - sc)
-            and rho > (h - 1 - sr) + sc
-            and (rho > (h - 1 - sr) + (w - 1 - sc))
+        if rho > sr + sc and rho > sr + (w - 1 - sc) and rho > (h - 1 - sr) + sc and (
+            rho > (h - 1 - sr) + (w - 1 - sc)
         ):
             break  # the ring lies off the grid: so do all further ones
         for dr in range(-rho, rho + 1):
@@ -72,12 +72,20 @@ def nearest_frontier_manhattan(
                 break
             dc = rho - abs(dr)
             c = sc - dc  # the west cell of the ring on this row first: the smaller id
-            if c >= 0 and _frontier_at(know, h, w, r, c):
-                return r * w + c, rho
+            if c >= 0:
+                looked += 1
+                if know[r * w + c] == _UNKNOWN:
+                    unknown += 1
+                    if _frontier_at(know, h, w, r, c):
+                        return r * w + c, rho, looked, unknown
             c = sc + dc
-            if dc > 0 and c < w and _frontier_at(know, h, w, r, c):
-                return r * w + c, rho
-    return -1, rho1 + 1
+            if dc > 0 and c < w:
+                looked += 1
+                if know[r * w + c] == _UNKNOWN:
+                    unknown += 1
+                    if _frontier_at(know, h, w, r, c):
+                        return r * w + c, rho, looked, unknown
+    return -1, rho1 + 1, looked, unknown
 
 
 @jit_noalloc
