@@ -683,3 +683,14 @@ def test_the_bench_package_has_no_import_circle():
         return any(d == b or (d not in seen and reaches(d, b, seen | {d})) for d in deps[a])
 
     assert not [n for n in names if reaches(n, n)]
+
+
+def test_a_rerun_says_how_many_runs_it_kept(tmp_path, capsys):
+    """A rerun after an upgrade must not pass off old rows as new ones silently."""
+    args = ["bench", *OPEN8, "gen:open:size=9:seeds=0", "--planners", "bsa", "--jobs", "1"]
+    main([*args[:2], *args[3:], "--out", str(tmp_path)])  # the first map alone
+    assert "already in" not in capsys.readouterr().err
+    main([*args, "--out", str(tmp_path)])  # both maps: one run kept, one new
+    err = capsys.readouterr().err
+    assert f"gridcover: 1 of 2 runs are already in {tmp_path / 'results.csv'} and kept" in err
+    assert len(_read(tmp_path / "results.csv")) == 2

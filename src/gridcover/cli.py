@@ -716,7 +716,8 @@ def bench_cmd(
     with KIND random, rooms, maze, tunnels, pockets or open) x --planners x --starts x
     --param values.
 
-    Writes DIR/results.csv (one row a run, resumable: finished runs are skipped),
+    Writes DIR/results.csv (one row a run, resumable: finished runs are skipped, and
+    the command says how many; delete the file to run them again after an upgrade),
     DIR/summary.md, plots and one picture per map (DIR/paths/). Times exclude compiling:
     each worker warms each planner up before it times it.
     """
@@ -741,6 +742,11 @@ def bench_cmd(
             scheduler=scheduler,
             repeat=repeat,
             progress=(lambda d, t: bar("runs", d, t)) if bar else None,
+            kept=lambda k, n: click.echo(
+                f"gridcover: {k} of {n} runs are already in {Path(out_dir) / 'results.csv'} "
+                "and kept, not run again (delete it, or use another --out, to run them anew)",
+                err=True,
+            ),
         )
     click.echo(f"wrote {path}, {Path(out_dir) / 'summary.md'} and plots")
 

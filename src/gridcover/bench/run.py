@@ -389,6 +389,7 @@ def bench(
     scheduler: str | None = None,
     repeat: int = 1,
     progress: Callable[[int, int], None] | None = None,
+    kept: Callable[[int, int], None] | None = None,
 ) -> Path:
     """Run every planner on every map (and start, and parameter set); write ``DIR``.
 
@@ -396,7 +397,8 @@ def bench(
     ``scheduler`` is the address of a Dask distributed scheduler to use instead; ``repeat``
     times each run that often and keeps the medians. The paths of each map's first start go
     to ``DIR/paths/data/``; the report (``summary.md``, the plots, one picture per map in
-    ``DIR/paths/``) is written at the end.
+    ``DIR/paths/``) is written at the end. A run already in ``results.csv`` is not run again:
+    ``kept(already, runs)`` is told how many of this bench's runs are kept so, when any are.
     """
     from gridcover.planners import get_planner
 
@@ -438,6 +440,8 @@ def bench(
         _backfill(data_dir, [r for r in old if (r["map"], r["start"]) in firsts])
         new_file = not csv_path.exists() or csv_path.stat().st_size == 0
         total = len(todo)
+        if kept is not None and len(sweep) > total:
+            kept(len(sweep) - total, len(sweep))
         with open(csv_path, "a", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=COLUMNS)
             if new_file:

@@ -60,8 +60,11 @@ def nearest_frontier_manhattan(
     looked = 0
     unknown = 0
     for rho in range(max(rho0, 1), rho1 + 1):
-        if rho > sr + sc and rho > sr + (w - 1 - sc) and rho > (h - 1 - sr) + sc and (
-            rho > (h - 1 - sr) + (w - 1 - sc)
+        if (
+            rho > sr + sc
+            and rho > sr + (w - 1 - sc)
+            and rho > (h - 1 - sr) + sc
+            and (rho > (h - 1 - sr) + (w - 1 - sc))
         ):
             break  # the ring lies off the grid: so do all further ones
         for dr in range(-rho, rho + 1):
