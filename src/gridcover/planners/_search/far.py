@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 from gridcover import knowledge as K
 from gridcover._jit import jit_noalloc
 from gridcover.motion import TIE_DC, TIE_DR, neighbour_rc
+from gridcover.planners._search.point import bucket_other_empty, bucket_pop, bucket_push
 from gridcover.planners._search.scratch import new_base, walk_down
 
 __all__ = ["far_frontier_path", "nearest_frontier_manhattan"]
@@ -111,7 +112,8 @@ def far_frontier_path(
 
     An A* backwards from ``goal`` towards ``src`` with the Manhattan distance as its
     consistent heuristic: every move changes ``f = g + h`` by 0 or 2, so the open list is two
-    buckets kept as stacks at the two ends of ``queue`` (as in
+    buckets kept as stacks at the two ends of ``queue``
+    (:func:`~gridcover.planners._search.point.bucket_pop`, shared with
     :func:`~gridcover.planners._search.point.shortest_path_within`). It stops the first time
     ``src`` is reached — with ``f`` expanded in order that way is a shortest one — and the
     walk from ``src`` to the neighbour labelled one lower, smallest id first, reads it off
@@ -135,22 +137,15 @@ def far_frontier_path(
     gmax = 0
     labelled = 1
     while best < 0:
-        empty = top0 == 0 if cur_stack == 0 else top1 == n_cells - 1
-        if empty:
-            other_empty = (top1 == n_cells - 1) if cur_stack == 0 else (top0 == 0)
-            if other_empty:
+        i, top0, top1 = bucket_pop(queue, top0, top1, cur_stack, n_cells)
+        if i < 0:
+            if bucket_other_empty(top0, top1, cur_stack, n_cells):
                 break
             f_cur += 2
             cur_stack = 1 - cur_stack
             if f_cur > cap:
                 break
             continue
-        if cur_stack == 0:
-            top0 -= 1
-            i = queue[top0]
-        else:
-            top1 += 1
-            i = queue[top1]
         g = lab[i] - base
         r = i // w
         c = i - r * w
@@ -180,20 +175,7 @@ def far_frontier_path(
                 ctr[3] = max(ctr[3], base + gmax + 1)
                 return -1
             hj = abs(r + TIE_DR[k] - sr) + abs(c + TIE_DC[k] - sc)
-            if ng + hj == f_cur:
-                if cur_stack == 0:
-                    queue[top0] = j
-                    top0 += 1
-                else:
-                    queue[top1] = j
-                    top1 -= 1
-            else:  # f = f_cur + 2
-                if cur_stack == 0:
-                    queue[top1] = j
-                    top1 -= 1
-                else:
-                    queue[top0] = j
-                    top0 += 1
+            top0, top1 = bucket_push(queue, top0, top1, cur_stack, j, ng + hj == f_cur)
     ctr[2] += labelled
     ctr[3] = max(ctr[3], base + max(gmax, best) + 1)
     if best < 0:

@@ -14,7 +14,16 @@ from gridcover._jit import jit_noalloc
 from gridcover.motion import TIE_DC, TIE_DR, neighbour_rc
 from gridcover.planners._search.scratch import new_base, passable, walk_down
 
-__all__ = ["NO_LIMIT", "bfs_path", "short_cases", "shortest_path", "shortest_path_within"]
+__all__ = [
+    "NO_LIMIT",
+    "bfs_path",
+    "bucket_other_empty",
+    "bucket_pop",
+    "bucket_push",
+    "short_cases",
+    "shortest_path",
+    "shortest_path_within",
+]
 
 #: ``shortest_path_within``'s limit for none
 NO_LIMIT = 2147483646
@@ -146,6 +155,44 @@ def short_cases(
 
 
 @jit_noalloc
+def bucket_pop(
+    queue: NDArray[np.int32], top0: int, top1: int, cur: int, n_cells: int
+) -> tuple[int, int, int]:
+    """The two-bucket open list of the A* searches (``shortest_path_within``,
+    :func:`~gridcover.planners._search.far.far_frontier_path`): every move changes ``f`` by 0
+    or 2, so the open cells are two stacks, the current ``f``'s and the next one's, at the two
+    ends of ``queue`` (stack 0 grows up from ``queue[0]``, stack 1 down from
+    ``queue[n_cells - 1]``). Pop the current stack ``cur``: ``(cell, top0, top1)``, cell -1
+    when that stack is empty."""
+    if cur == 0:
+        if top0 == 0:
+            return -1, top0, top1
+        return int(queue[top0 - 1]), top0 - 1, top1
+    if top1 == n_cells - 1:
+        return -1, top0, top1
+    return int(queue[top1 + 1]), top0, top1 + 1
+
+
+@jit_noalloc
+def bucket_push(
+    queue: NDArray[np.int32], top0: int, top1: int, cur: int, j: int, same: bool
+) -> tuple[int, int]:
+    """Push ``j`` on the current stack ``cur`` (``same``: its ``f`` is the current one) or on
+    the other (``f`` + 2): ``(top0, top1)`` (:func:`bucket_pop`)."""
+    if (cur == 0) == same:
+        queue[top0] = j
+        return top0 + 1, top1
+    queue[top1] = j
+    return top0, top1 - 1
+
+
+@jit_noalloc
+def bucket_other_empty(top0: int, top1: int, cur: int, n_cells: int) -> bool:
+    """Whether the stack other than ``cur`` is empty too (:func:`bucket_pop`)."""
+    return bool(top1 == n_cells - 1) if cur == 0 else bool(top0 == 0)
+
+
+@jit_noalloc
 def shortest_path(
     know: NDArray[np.uint8],
     h: int,
@@ -216,10 +263,9 @@ def shortest_path_within(
     gmax = 0
     labelled = 1
     while True:
-        empty = top0 == 0 if cur_stack == 0 else top1 == n_cells - 1
-        if empty:
-            other_empty = (top1 == n_cells - 1) if cur_stack == 0 else (top0 == 0)
-            if other_empty:
+        i, top0, top1 = bucket_pop(queue, top0, top1, cur_stack, n_cells)
+        if i < 0:
+            if bucket_other_empty(top0, top1, cur_stack, n_cells):
                 break
             f_cur += 2
             cur_stack = 1 - cur_stack
@@ -230,12 +276,6 @@ def shortest_path_within(
                 ctr[3] = max(ctr[3], base + max(gmax, best if best < 2147483647 else 0))
                 return limit + 1
             continue
-        if cur_stack == 0:
-            top0 -= 1
-            i = queue[top0]
-        else:
-            top1 += 1
-            i = queue[top1]
         g = lab[i] - base
         r = i // w
         c = i - r * w
@@ -266,20 +306,7 @@ def shortest_path_within(
                 # the two stacks met (only if many cells are relabelled): redo by plain BFS
                 ctr[3] = max(ctr[3], base + max(gmax, best if best < 2147483647 else 0))
                 return bfs_path(know, h, w, src, dst, lab, queue, ctr)
-            if ng + hj == f_cur:
-                if cur_stack == 0:
-                    queue[top0] = j
-                    top0 += 1
-                else:
-                    queue[top1] = j
-                    top1 -= 1
-            else:  # f = f_cur + 2
-                if cur_stack == 0:
-                    queue[top1] = j
-                    top1 -= 1
-                else:
-                    queue[top0] = j
-                    top0 += 1
+            top0, top1 = bucket_push(queue, top0, top1, cur_stack, j, ng + hj == f_cur)
     ctr[2] += labelled
     if best == 2147483647:
         ctr[3] = max(ctr[3], base + gmax)
