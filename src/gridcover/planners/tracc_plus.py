@@ -76,7 +76,11 @@ from numpy.typing import NDArray
 from gridcover import knowledge as K
 from gridcover._jit import jit, jit_noalloc
 from gridcover.motion import EAST, NORTH, SOUTH, WEST, heading_of, neighbour_rc
-from gridcover.planners._search.far import far_frontier_path, nearest_frontier_manhattan
+from gridcover.planners._search.far import (
+    any_frontier,
+    far_frontier_path,
+    nearest_frontier_manhattan,
+)
 from gridcover.planners._search.point import shortest_path_within
 from gridcover.planners._search.scratch import dag_walk, mark_unreachable, new_base, new_scratch
 from gridcover.sim import (
@@ -243,23 +247,6 @@ def _unknown_along(ag: Agent, wide: bool, i: int, r: int, c: int, heading: int, 
 
 
 @jit_noalloc
-def _any_frontier(know: NDArray[np.uint8], h: int, w: int) -> bool:
-    """Whether some unknown cell lies next to a known-free cell (one pass over the grid)."""
-    for r in range(h):
-        row = r * w
-        for c in range(w):
-            i = row + c
-            if know[i] == _UNKNOWN and (
-                (r > 0 and know[i - w] == _FREE)
-                or (c > 0 and know[i - 1] == _FREE)
-                or (c < w - 1 and know[i + 1] == _FREE)
-                or (r < h - 1 and know[i + w] == _FREE)
-            ):
-                return True
-    return False
-
-
-@jit_noalloc
 def _link(
     know: NDArray[np.uint8],
     h: int,
@@ -280,8 +267,9 @@ def _link(
     ``(goal, m)``, or ``(-1, 0)`` when no unknown cell can be reached.
 
     Once the search has queued ``proof`` cells and met no unknown cell, one pass over the
-    grid (:func:`_any_frontier`) asks whether any unknown cell lies next to a known-free
-    cell at all; if none does, no unknown cell can be reached and the search stops there.
+    grid (:func:`~gridcover.planners._search.far.any_frontier`) asks whether any unknown
+    cell lies next to a known-free cell at all; if none does, no unknown cell can be reached
+    and the search stops there.
     The caller passes ``proof`` beyond the grid's size unless every known-free cell is
     connected to the agent through known-free cells (the cross senses only the cells next
     to the ones stood on); the answer is the same either way. On a 1000² random field the
@@ -317,7 +305,7 @@ def _link(
                 lab[j] = base + d
                 queue[tail] = j
                 tail += 1
-                if tail == proof and best < 0 and not _any_frontier(know, h, w):
+                if tail == proof and best < 0 and not any_frontier(know, h, w):
                     ctr[2] += tail
                     ctr[3] = max(ctr[3], base + d)
                     return -1, 0
@@ -358,7 +346,7 @@ def _far_link(know: NDArray[np.uint8], h: int, w: int, cur: int, s: PlusState) -
     agent (so every frontier cell can be reached)."""
     t, _, looked, unknown = nearest_frontier_manhattan(know, h, w, cur, 1, FAR_RING)
     if t < 0 and 8 * unknown <= looked:  # explored around: the rings beyond cost little
-        if not _any_frontier(know, h, w):
+        if not any_frontier(know, h, w):
             return -1, 0
         t, _, _, _ = nearest_frontier_manhattan(know, h, w, cur, FAR_RING + 1, h + w)
     if t >= 0:

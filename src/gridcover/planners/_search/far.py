@@ -28,7 +28,7 @@ from gridcover.motion import TIE_DC, TIE_DR, neighbour_rc
 from gridcover.planners._search.point import bucket_other_empty, bucket_pop, bucket_push
 from gridcover.planners._search.scratch import new_base, walk_down
 
-__all__ = ["far_frontier_path", "nearest_frontier_manhattan"]
+__all__ = ["any_frontier", "far_frontier_path", "nearest_frontier_manhattan"]
 
 _UNKNOWN = K.UNKNOWN
 _FREE = K.FREE
@@ -46,6 +46,16 @@ def _frontier_at(know: NDArray[np.uint8], h: int, w: int, r: int, c: int) -> boo
         or (c < w - 1 and know[i + 1] == _FREE)
         or (r < h - 1 and know[i + w] == _FREE)
     )
+
+
+@jit_noalloc
+def any_frontier(know: NDArray[np.uint8], h: int, w: int) -> bool:
+    """Whether some unknown cell lies next to a known-free cell (one pass over the grid)."""
+    for r in range(h):
+        for c in range(w):
+            if _frontier_at(know, h, w, r, c):
+                return True
+    return False
 
 
 @jit_noalloc
