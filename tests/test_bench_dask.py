@@ -63,13 +63,18 @@ def _need_dask() -> None:
 
 @pytest.fixture(scope="module")
 def cluster() -> Iterator[Any]:
-    """Two worker processes of one thread each, and a client of them for the checks."""
+    """Two worker processes of one thread each, and a client of them for the checks.
+
+    The scheduler's web server (its dashboard and /metrics) on a free port (":0"): with
+    ``dashboard_address=None`` it took Dask's default 8787, and a second test run at the
+    same time (or any Dask dashboard open) made these tests error with "Port 8787 is
+    already in use"."""
     _need_dask()
     from distributed import Client, LocalCluster
 
     with (
         LocalCluster(
-            n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
+            n_workers=2, processes=True, threads_per_worker=1, dashboard_address=":0"
         ) as cluster,
         Client(cluster, set_as_default=False) as client,
     ):
