@@ -114,8 +114,9 @@ FAR_LINK = 1 << 6
 FAR_FIELD = 1 << 16
 #: Far links a run tries before it asks whether they pay (:func:`_far_pays`)
 FAR_TRIAL = 32
-#: The rings (Manhattan distance) a far link looks at before it asks whether any frontier
-#: cell is left at all
+#: The rings (Manhattan distance) a far link looks at first; it goes on past them only where
+#: at most one cell in eight of those was unknown (explored around: on orz900d and
+#: dr_0_deeproads the rings beyond crossed unknown rock and made the kernel 2x slower)
 FAR_RING = 64
 
 

@@ -10,7 +10,8 @@ cells towards it, which labels the cells near one shortest path instead of a dis
 
 The goal is not always the one nearest by path: behind a long wall a cell near as the crow
 flies may be far to walk. :func:`far_frontier_path` therefore gives up (and the caller asks
-the exact search) when the way is more than ``stretch`` times the Manhattan distance.
+the exact search) when the way is more than ``stretch_num / stretch_den`` times the
+Manhattan distance, plus 4.
 
 Every known-free cell must be connected to the agent through known-free cells (true with the
 cross sensor: it senses only the neighbours of the cells stood on), so that every frontier
@@ -35,11 +36,8 @@ _FREE = K.FREE
 
 
 @jit_noalloc
-def _frontier_at(know: NDArray[np.uint8], h: int, w: int, r: int, c: int) -> bool:
-    """Whether cell (r, c) is unknown with a known-free 4-neighbour."""
-    i = r * w + c
-    if know[i] != _UNKNOWN:
-        return False
+def _next_to_free(know: NDArray[np.uint8], h: int, w: int, i: int, r: int, c: int) -> bool:
+    """Whether cell ``i`` (at ``r``, ``c``) has a known-free 4-neighbour."""
     return bool(
         (r > 0 and know[i - w] == _FREE)
         or (c > 0 and know[i - 1] == _FREE)
@@ -53,7 +51,8 @@ def any_frontier(know: NDArray[np.uint8], h: int, w: int) -> bool:
     """Whether some unknown cell lies next to a known-free cell (one pass over the grid)."""
     for r in range(h):
         for c in range(w):
-            if _frontier_at(know, h, w, r, c):
+            i = r * w + c
+            if know[i] == _UNKNOWN and _next_to_free(know, h, w, i, r, c):
                 return True
     return False
 
@@ -85,20 +84,16 @@ def nearest_frontier_manhattan(
             if r >= h:
                 break
             dc = rho - abs(dr)
-            c = sc - dc  # the west cell of the ring on this row first: the smaller id
-            if c >= 0:
+            for k in range(2 if dc > 0 else 1):  # the west cell first: the smaller id
+                c = sc - dc if k == 0 else sc + dc
+                if c < 0 or c >= w:
+                    continue
                 looked += 1
-                if know[r * w + c] == _UNKNOWN:
+                i = r * w + c
+                if know[i] == _UNKNOWN:
                     unknown += 1
-                    if _frontier_at(know, h, w, r, c):
-                        return r * w + c, rho, looked, unknown
-            c = sc + dc
-            if dc > 0 and c < w:
-                looked += 1
-                if know[r * w + c] == _UNKNOWN:
-                    unknown += 1
-                    if _frontier_at(know, h, w, r, c):
-                        return r * w + c, rho, looked, unknown
+                    if _next_to_free(know, h, w, i, r, c):
+                        return i, rho, looked, unknown
     return -1, rho1 + 1, looked, unknown
 
 
